@@ -1,0 +1,16 @@
+#pragma once
+// Each `imapsim` subcommand lives in its own apps/cmd_<name>.cc and registers itself here.
+// A handler returns the process exit code; imapsim::Error escaping it is printed as
+// "imapsim <command>: <message>" with exit code 1 by main.cc.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace imapsim::apps {
+
+using Handler = std::function<int()>;
+
+// Adds the subcommand's options to `sub` and returns the function that runs it.
+Handler register_validate(CLI::App& sub);
+Handler register_run(CLI::App& sub);
+
+}  // namespace imapsim::apps

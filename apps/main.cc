@@ -1,0 +1,42 @@
+// The `imapsim` command line: one subcommand per apps/cmd_*.cc file.
+#include <iostream>
+#include <map>
+#include <string>
+
+#include "apps/commands.h"
+#include "env/core/error.h"
+
+int main(int argc, char** argv) {
+  using namespace imapsim::apps;
+  CLI::App app{"imapsim: multi-agent driving simulator for interactive prediction and planning"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "imapsim 0.1.0");
+
+  struct Entry {
+    const char* name;
+    const char* help;
+    Handler (*registrar)(CLI::App&);
+  };
+  const Entry entries[] = {
+      {"run", "Run one episode of a scenario YAML or WOMD file and print its metrics", register_run},
+      {"validate", "Load data files and print a one-line summary of each", register_validate},
+  };
+  std::map<std::string, Handler> handlers;
+  for (const auto& e : entries) handlers[e.name] = e.registrar(*app.add_subcommand(e.name, e.help));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  const std::string name = app.get_subcommands().front()->get_name();
+  try {
+    return handlers.at(name)();
+  } catch (const imapsim::Error& e) {
+    std::cerr << "imapsim " << name << ": " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "imapsim " << name << ": internal error: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,26 @@
+# Helpers that give every project target the same warnings and floating-point rules.
+
+# -ffp-contract=off keeps a*b+c from becoming an FMA in some builds and not others, so that
+# episodes are bit-identical across build types on one machine.
+function(imapsim_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -ffp-contract=off)
+endfunction()
+
+# imapsim_library(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+function(imapsim_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  imapsim_target_defaults(${name})
+endfunction()
+
+# imapsim_test(NAME SOURCES ... DEPS ...): one GoogleTest executable registered with CTest.
+function(imapsim_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} imapsim_test_support GTest::gtest GTest::gtest_main)
+  imapsim_target_defaults(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "IMAPSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()

@@ -1,0 +1,28 @@
+#pragma once
+// Everything that changes during an episode. The Scenario it refers to stays immutable; the
+// pure step (env/step.h) maps (Scenario, EnvState, actions) to the next EnvState.
+#include <cstdint>
+#include <vector>
+
+#include "env/dynamics.h"
+
+namespace imapsim {
+
+// Geometry of one agent as the collision checker and renderer see it.
+struct OrientedBox {
+  Vec2 center_m;
+  double cos_heading = 1.0;
+  double sin_heading = 0.0;
+  double length_m = 0.0;  // along the heading
+  double width_m = 0.0;
+};
+
+struct EnvState {
+  int step = 0;                         // absolute log step index of this state
+  std::vector<AgentState> agents;       // one per Scenario track, same index
+  std::vector<std::uint8_t> present;    // agent exists in the simulation now
+  std::vector<std::uint8_t> collided;   // overlaps another present agent now
+  std::vector<std::uint8_t> offroad;    // crosses a road edge now
+};
+
+}  // namespace imapsim

@@ -1,0 +1,12 @@
+# Tests mirror the source folders. Each sub-folder's CMakeLists.txt registers its executables
+# with imapsim_test() (cmake/ImapsimTargets.cmake).
+add_library(imapsim_test_support STATIC support/test_data.cc)
+target_include_directories(imapsim_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(imapsim_test_support PRIVATE IMAPSIM_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
+target_link_libraries(imapsim_test_support PUBLIC GTest::gtest)
+
+foreach(dir env env/io env/collision env/sensors agents planners render apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
