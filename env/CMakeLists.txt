@@ -2,6 +2,8 @@
 imapsim_library(imapsim_env_core
   SOURCES core/error.cc road_graph.cc scenario.cc dynamics.cc)
 
-add_subdirectory(io)
-add_subdirectory(collision)
-add_subdirectory(sensors)
+foreach(dir io io/womd_tfrecord io/lyft_zarr collision sensors draw)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

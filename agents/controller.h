@@ -1,0 +1,31 @@
+#pragma once
+// Controllers drive agents: given a read-only view of the world they produce one action per
+// agent they control. An episode assigns a controller to each agent by name (scenario YAML);
+// make_controller (agents/registry.h) builds one from its name and options.
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "env/dynamics.h"
+#include "env/world_view.h"
+
+namespace imapsim {
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual std::string name() const = 0;
+
+  // Log replay is the one controller the engine runs itself: its agents are placed on the
+  // recorded states (exact, ADE = 0) instead of being stepped through the unicycle.
+  virtual bool replays_log() const { return false; }
+
+  // Called once per episode, after Env::reset, with the track indices it controls.
+  virtual void reset(const WorldView& world, std::span<const int> agents, std::uint64_t seed) = 0;
+
+  // Actions for `agents` (a subset, same order as given at reset, of those still present) at
+  // world.now(). out.size() == agents.size(). Actions may exceed the bounds: the Env clips them.
+  virtual void act(const WorldView& world, std::span<const int> agents, std::span<Action> out) = 0;
+};
+
+}  // namespace imapsim
