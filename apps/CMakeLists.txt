@@ -1,4 +1,11 @@
-add_executable(imapsim main.cc cmd_run.cc cmd_validate.cc)
+# The imapsim command line. Each subcommand is one cmd_<name>.cc (see apps/commands.h).
+set(IMAPSIM_APP_SOURCES main.cc)
+foreach(cmd cmd_run.cc cmd_validate.cc)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${cmd})
+    list(APPEND IMAPSIM_APP_SOURCES ${cmd})
+  endif()
+endforeach()
+add_executable(imapsim ${IMAPSIM_APP_SOURCES})
 target_include_directories(imapsim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(imapsim PRIVATE imapsim_env_core CLI11::CLI11)
 imapsim_target_defaults(imapsim)
