@@ -1,5 +1,12 @@
 # The imapsim command line. Each subcommand is one cmd_<name>.cc (see apps/commands.h).
 set(IMAPSIM_APP_SOURCES main.cc)
+
+# Shared by the subcommands and by tests/apps.
+imapsim_library(imapsim_app_support
+  SOURCES episode_runner.cc metrics_report.cc output_guard.cc
+  PUBLIC_DEPS imapsim_env imapsim_agents
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
 foreach(cmd cmd_run.cc cmd_validate.cc)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${cmd})
     list(APPEND IMAPSIM_APP_SOURCES ${cmd})
@@ -7,5 +14,5 @@ foreach(cmd cmd_run.cc cmd_validate.cc)
 endforeach()
 add_executable(imapsim ${IMAPSIM_APP_SOURCES})
 target_include_directories(imapsim PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(imapsim PRIVATE imapsim_env_core CLI11::CLI11)
+target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11::CLI11)
 imapsim_target_defaults(imapsim)

@@ -7,3 +7,9 @@ foreach(dir io io/womd_tfrecord io/lyft_zarr collision sensors draw)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The episode engine on top of the loaders and the collision checker.
+imapsim_library(imapsim_env
+  SOURCES env.cc env_config.cc step.cc metrics.cc observation.cc
+  PUBLIC_DEPS imapsim_env_core imapsim_io imapsim_collision
+  PRIVATE_DEPS yaml-cpp)

@@ -2,6 +2,7 @@
 // Everything that changes during an episode. The Scenario it refers to stays immutable; the
 // pure step (env/step.h) maps (Scenario, EnvState, actions) to the next EnvState.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "env/dynamics.h"
@@ -23,6 +24,8 @@ struct EnvState {
   std::vector<std::uint8_t> present;    // agent exists in the simulation now
   std::vector<std::uint8_t> collided;   // overlaps another present agent now
   std::vector<std::uint8_t> offroad;    // crosses a road edge now
+  std::vector<std::pair<int, int>> collision_pairs;  // overlapping agents now, i < j, sorted
+  std::vector<Action> actions;          // action (after clipping) that led to this state
 };
 
 }  // namespace imapsim

@@ -1,0 +1,102 @@
+#include "apps/episode_runner.h"
+
+#include <chrono>
+#include <cstdlib>
+#include <map>
+
+#include "agents/registry.h"
+#include "env/core/error.h"
+
+namespace imapsim::apps {
+
+ControllerParams to_controller_params(const ControllerSpec& spec) {
+  ControllerParams params;
+  for (const auto& [key, text] : spec.params) {
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (end != text.c_str() && *end == '\0')
+      params.set(key, value);
+    else
+      params.set_option(key, text);
+  }
+  return params;
+}
+
+EpisodeRunner::EpisodeRunner(Env& env) : env_(env) {
+  const auto& assignment = env.assignment();
+  std::map<std::string, int> group_of;  // key: name + params, so equal specs share a controller
+  const int ego = env.ego_index();
+  roles_.resize(assignment.size());
+  for (int i = 0; i < static_cast<int>(assignment.size()); ++i) {
+    const ControllerSpec& spec = assignment[i];
+    roles_[i] = spec.name;
+    if (env.replayed()[i]) continue;
+    std::string key = spec.name;
+    for (const auto& [k, v] : spec.params) key += "|" + k + "=" + v;
+    if (i == ego) key = "<ego>" + key;  // the ego's controller (a planner later) is its own
+    auto [it, inserted] = group_of.emplace(key, static_cast<int>(groups_.size()));
+    if (inserted) {
+      Group g;
+      try {
+        g.controller = make_controller(spec.name, to_controller_params(spec));
+      } catch (const Error& e) {
+        IMAPSIM_FAIL(env.config().name, ": agent ", env.scenario().tracks[i].id, ": ", e.what());
+      }
+      groups_.push_back(std::move(g));
+    }
+    groups_[it->second].agents.push_back(i);
+  }
+}
+
+EpisodeRunner::~EpisodeRunner() = default;
+
+void EpisodeRunner::reset(std::uint64_t seed) {
+  env_.reset(seed);
+  returns_.clear();
+  const WorldView view = env_.view();
+  const EnvState& now = view.now();
+  for (auto& g : groups_) {
+    std::vector<int> live;
+    for (int i : g.agents)
+      if (now.present[i]) live.push_back(i);
+    g.agents = live;
+    g.controller->reset(view, g.agents, env_.rng()());
+  }
+}
+
+bool EpisodeRunner::step() {
+  if (env_.done()) return false;
+  const WorldView view = env_.view();
+  const EnvState& now = view.now();
+  AgentMap<Action> actions;
+  std::vector<int> live;
+  std::vector<Action> out;
+  for (auto& g : groups_) {
+    live.clear();
+    for (int i : g.agents)
+      if (now.present[i] && std::binary_search(env_.agents().begin(), env_.agents().end(), env_.scenario().tracks[i].id))
+        live.push_back(i);
+    if (live.empty()) continue;
+    out.assign(live.size(), Action{});
+    g.controller->act(view, live, out);
+    for (std::size_t k = 0; k < live.size(); ++k) actions[env_.scenario().tracks[live[k]].id] = out[k];
+  }
+  const StepResult r = env_.step(actions);
+  for (const auto& [id, reward] : r.rewards) returns_[id] += reward;
+  return true;
+}
+
+EpisodeResult EpisodeRunner::run(std::uint64_t seed, int max_steps, const std::function<void(const Env&)>& on_step) {
+  const auto t0 = std::chrono::steady_clock::now();
+  reset(seed);
+  if (on_step) on_step(env_);
+  for (int k = 0; (max_steps < 0 || k < max_steps) && step(); ++k)
+    if (on_step) on_step(env_);
+  EpisodeResult result;
+  result.metrics = env_.metrics();
+  result.returns = returns_;
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace imapsim::apps

@@ -1,0 +1,50 @@
+#pragma once
+// Runs an Env with the controllers its config assigns: builds one controller per distinct
+// (name, params) in the assignment, asks each for its live agents' actions every step.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agents/controller.h"
+#include "env/env.h"
+
+namespace imapsim::apps {
+
+struct EpisodeResult {
+  EpisodeMetrics metrics;
+  AgentMap<double> returns;  // summed reward per simulated agent
+  double wall_s = 0;
+};
+
+class EpisodeRunner {
+ public:
+  // `env` must outlive the runner. Unknown controller names are errors listing the known ones.
+  explicit EpisodeRunner(Env& env);
+  ~EpisodeRunner();
+
+  // Resets the env with `seed` and every controller with a seed drawn from the env's rng.
+  void reset(std::uint64_t seed);
+  // One env step (no-op returning false when the episode is over).
+  bool step();
+  // reset + steps until done; `on_step` (optional) is called after reset and after every step.
+  EpisodeResult run(std::uint64_t seed, int max_steps = -1, const std::function<void(const Env&)>& on_step = {});
+
+  // Controller name driving each track (as configured).
+  const std::vector<std::string>& roles() const { return roles_; }
+
+ private:
+  struct Group {
+    std::unique_ptr<Controller> controller;
+    std::vector<int> agents;  // track indices, ascending
+  };
+  Env& env_;
+  std::vector<Group> groups_;
+  std::vector<std::string> roles_;
+  AgentMap<double> returns_;
+};
+
+ControllerParams to_controller_params(const ControllerSpec& spec);
+
+}  // namespace imapsim::apps

@@ -1,0 +1,136 @@
+#pragma once
+// Env: the stateful, Gymnasium/PettingZoo-parallel style wrapper around the pure step.
+//
+// Semantics (DESIGN.md section 8):
+// - Agents are addressed by track id. possible_agents() = the simulated agents (controller other
+//   than log_replay) present at the start step; agents() = those still live.
+// - reset(seed) returns observations and infos for all live agents. step(actions) needs exactly
+//   one action per live agent (unknown or missing ids and non-finite actions are errors naming
+//   the agent) and returns five per-agent maps whose keys are exactly the agents live before the
+//   step. An agent that terminated or was truncated is removed and never comes back.
+// - Log-replay agents are background objects placed on their logged states; they are not API
+//   agents and never take actions.
+// - Out-of-range actions are clipped to the dynamics bounds and reported in the info.
+// - step() or render() before reset() is an error; close() twice is harmless.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "env/env_config.h"
+#include "env/env_state.h"
+#include "env/metrics.h"
+#include "env/observation.h"
+#include "env/scenario.h"
+#include "env/world_view.h"
+
+namespace imapsim {
+
+class CollisionChecker;
+
+using AgentId = std::int64_t;
+template <typename T>
+using AgentMap = std::map<AgentId, T>;  // ordered: iteration order is deterministic
+using Observation = std::vector<float>;
+
+struct AgentInfo {
+  int step = 0;                     // log step of the returned state
+  bool action_clipped = false;
+  Action applied_action;            // after clipping
+  bool collided = false;
+  bool offroad = false;
+  std::vector<AgentId> collided_with;
+  std::string end_reason;           // "", "collision", "offroad", "time_limit", "log_end"
+};
+
+struct ResetResult {
+  AgentMap<Observation> observations;
+  AgentMap<AgentInfo> infos;
+};
+
+struct StepResult {
+  AgentMap<Observation> observations;
+  AgentMap<double> rewards;
+  AgentMap<bool> terminated;
+  AgentMap<bool> truncated;
+  AgentMap<AgentInfo> infos;
+};
+
+struct ResetOptions {
+  std::optional<int> start_step;        // override the config's start step
+  double initial_position_noise_m = 0;  // Gaussian noise on simulated agents' start positions
+};
+
+class Env {
+ public:
+  // Loads config.scene.
+  explicit Env(EnvConfig config);
+  // Uses an already loaded scene (config.scene is only a label then).
+  Env(EnvConfig config, Scenario scenario);
+  ~Env();
+  Env(Env&&) noexcept;
+  Env& operator=(Env&&) noexcept;
+
+  ResetResult reset(std::optional<std::uint64_t> seed = std::nullopt, const ResetOptions& options = {});
+  StepResult step(const AgentMap<Action>& actions);
+  void close();
+
+  const std::vector<AgentId>& agents() const { return agents_; }
+  const std::vector<AgentId>& possible_agents() const { return possible_agents_; }
+  // The same object for every agent and every call.
+  const BoxSpace& observation_space(AgentId id) const;
+  const BoxSpace& action_space(AgentId id) const;
+  // No live agent is left (when there were some), or the time limit / log end was reached.
+  bool done() const;
+  bool was_reset() const { return !history_.empty(); }
+
+  const EnvConfig& config() const { return config_; }
+  const Scenario& scenario() const { return *scenario_; }  // in the episode frame
+  const EnvState& state() const;
+  std::span<const EnvState> history() const { return history_; }
+  WorldView view() const;
+  // Track index of an agent id; Error naming the id when the scene has no such agent.
+  int track_index(AgentId id) const;
+  // Controller assigned to each track by the config (kLogReplay for background agents).
+  const std::vector<ControllerSpec>& assignment() const { return assignment_; }
+  const std::vector<std::uint8_t>& replayed() const { return replayed_; }
+  // Indices of the "others" evaluation set (assigned by the agents.others rule or overrides).
+  const std::vector<int>& others() const { return others_; }
+  int ego_index() const { return scenario_->ego_index; }
+  // The episode's random engine (seeded by reset); controllers draw their seeds from it.
+  std::mt19937_64& rng() { return rng_; }
+  std::uint64_t seed() const { return seed_; }
+
+  EpisodeMetrics metrics() const;
+
+ private:
+  void setup();
+  void observe(AgentId id, Observation& out) const;
+  double ego_nearest_distance() const;
+
+  EnvConfig config_;
+  std::shared_ptr<const Scenario> scenario_;
+  std::unique_ptr<CollisionChecker> checker_;
+  std::unique_ptr<ObservationBuilder> observer_;
+  BoxSpace observation_space_, action_space_;
+  std::vector<ControllerSpec> assignment_;
+  std::vector<std::uint8_t> replayed_;
+  std::vector<int> others_;
+  std::vector<AgentId> possible_agents_, agents_;
+  std::map<AgentId, int> index_of_;
+  std::vector<EnvState> history_;
+  std::vector<double> ego_nearest_m_;
+  std::vector<LoggedPath> paths_;      // per track, progress reward
+  std::vector<double> path_progress_;  // per track, last progress
+  std::mt19937_64 rng_;
+  std::uint64_t seed_ = 0;
+  int end_step_ = 0;
+  bool time_up_ = false;
+  bool closed_ = false;
+};
+
+}  // namespace imapsim

@@ -1,0 +1,241 @@
+#include "env/env_config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "env/core/error.h"
+
+namespace imapsim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Walks a YAML mapping and rejects keys nobody read, so a typo is an error, not a silent default.
+class Section {
+ public:
+  Section(const YAML::Node& node, std::string path, const std::string& source)
+      : node_(node), path_(std::move(path)), source_(source) {
+    if (node_ && !node_.IsMap()) fail("must be a mapping");
+  }
+  ~Section() = default;
+
+  bool has(const std::string& key) {
+    seen_.insert(key);
+    return node_ && node_[key];
+  }
+  YAML::Node raw(const std::string& key) {
+    seen_.insert(key);
+    return node_ ? node_[key] : YAML::Node();
+  }
+  template <typename T>
+  void read(const std::string& key, T& value) {
+    if (!has(key)) return;
+    value = as<T>(node_[key], key);
+  }
+  void read_finite(const std::string& key, double& value) {
+    read(key, value);
+    if (!std::isfinite(value)) fail(key + " must be a finite number");
+  }
+  Section sub(const std::string& key) { return Section(raw(key), join(key), source_); }
+  void finish() const {
+    if (!node_) return;
+    for (const auto& kv : node_) {
+      const auto key = kv.first.as<std::string>();
+      if (!seen_.count(key)) {
+        std::string known;
+        for (const auto& k : seen_) known += (known.empty() ? "" : ", ") + k;
+        fail("unknown key '" + key + "' (known: " + known + ")");
+      }
+    }
+  }
+  template <typename T>
+  T as(const YAML::Node& n, const std::string& key) const {
+    try {
+      if constexpr (std::is_same_v<T, int>) {
+        const double d = n.as<double>();
+        if (d != std::floor(d)) fail(key + " must be an integer, got " + n.as<std::string>());
+        return static_cast<int>(d);
+      } else {
+        return n.as<T>();
+      }
+    } catch (const YAML::Exception&) {
+      fail(key + ": cannot read '" + (n.IsScalar() ? n.as<std::string>() : std::string("<non-scalar>")) +
+           "' as the expected type");
+    }
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    IMAPSIM_FAIL(source_, ": ", path_.empty() ? "" : path_ + ": ", what);
+  }
+  std::string join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const std::string& source() const { return source_; }
+
+ private:
+  YAML::Node node_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> seen_;
+};
+
+ControllerSpec read_controller(const YAML::Node& node, const std::string& path, const std::string& source) {
+  ControllerSpec spec;
+  if (!node) return spec;
+  if (node.IsScalar()) {
+    spec.name = node.as<std::string>();
+    return spec;
+  }
+  Section s(node, path, source);
+  s.read("controller", spec.name);
+  if (s.has("params")) {
+    const YAML::Node params = s.raw("params");
+    if (!params.IsMap()) s.fail("params must be a mapping");
+    for (const auto& kv : params) {
+      if (!kv.second.IsScalar()) s.fail("params." + kv.first.as<std::string>() + " must be a scalar");
+      spec.params[kv.first.as<std::string>()] = kv.second.as<std::string>();
+    }
+  }
+  s.finish();
+  if (spec.name.empty()) s.fail("controller must not be empty");
+  return spec;
+}
+
+fs::path resolve_scene(const std::string& scene, const fs::path& base_dir) {
+  static const std::string kDataVar = "$IMAPSIM_DATA/";
+  if (scene.rfind(kDataVar, 0) == 0) return data_root() / scene.substr(kDataVar.size());
+  const fs::path p(scene);
+  return p.is_absolute() ? p : base_dir / p;
+}
+
+}  // namespace
+
+fs::path data_root() {
+  if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
+  return fs::current_path() / ".." / "shared" / "data";
+}
+
+EnvConfig EnvConfig::from_file(const fs::path& yaml_path) {
+  std::ifstream in(yaml_path);
+  if (!in) IMAPSIM_FAIL(yaml_path.string(), ": cannot open scenario file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return from_yaml_string(text.str(), yaml_path.parent_path(), yaml_path.string());
+}
+
+EnvConfig EnvConfig::from_yaml_string(const std::string& text, const fs::path& base_dir,
+                                      const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    IMAPSIM_FAIL(source, ": invalid YAML at line ", e.mark.line + 1, ", column ", e.mark.column + 1, ": ", e.msg);
+  }
+  if (!root.IsMap()) IMAPSIM_FAIL(source, ": a scenario file must be a YAML mapping");
+
+  EnvConfig c;
+  Section s(root, "", source);
+  s.read("name", c.name);
+  if (!s.has("scene")) s.fail("missing required key 'scene' (the WOMD data file)");
+  c.scene = resolve_scene(s.as<std::string>(root["scene"], "scene"), base_dir).string();
+  s.read("start_step", c.start_step);
+  s.read("episode_steps", c.episode_steps);
+  s.read("recenter", c.recenter);
+  if (s.has("seed")) c.seed = s.as<std::uint64_t>(root["seed"], "seed");
+  if (c.start_step < 0) s.fail("start_step must be >= 0, got " + std::to_string(c.start_step));
+  if (c.episode_steps < 1) s.fail("episode_steps must be >= 1, got " + std::to_string(c.episode_steps));
+
+  {
+    Section d = s.sub("dynamics");
+    d.read_finite("dt_s", c.dynamics.dt_s);
+    d.read_finite("max_accel_mps2", c.dynamics.max_accel_mps2);
+    d.read_finite("max_yaw_rate_radps", c.dynamics.max_yaw_rate_radps);
+    d.finish();
+    if (c.dynamics.dt_s <= 0 || c.dynamics.max_accel_mps2 <= 0 || c.dynamics.max_yaw_rate_radps <= 0)
+      d.fail("dt_s, max_accel_mps2 and max_yaw_rate_radps must be positive");
+  }
+  {
+    Section a = s.sub("agents");
+    c.agents.ego = read_controller(a.raw("ego"), a.join("ego"), source);
+    c.agents.rest = read_controller(a.raw("rest"), a.join("rest"), source);
+    if (a.has("others")) {
+      const YAML::Node others = a.raw("others");
+      if (others.IsScalar()) {
+        c.agents.others.name = others.as<std::string>();
+      } else {
+        Section o(others, a.join("others"), source);
+        o.read("controller", c.agents.others.name);
+        o.read_finite("radius_m", c.agents.others_radius_m);
+        if (o.has("types")) {
+          c.agents.others_types.clear();
+          for (const auto& t : o.raw("types")) {
+            const auto type = parse_agent_type(t.as<std::string>());
+            if (!type) o.fail("types: unknown agent type '" + t.as<std::string>() + "' (known: vehicle, pedestrian, cyclist)");
+            c.agents.others_types.push_back(*type);
+          }
+        }
+        if (o.has("params")) {
+          YAML::Node wrapper;
+          wrapper["controller"] = c.agents.others.name;
+          wrapper["params"] = o.raw("params");
+          c.agents.others = read_controller(wrapper, a.join("others"), source);
+        }
+        o.finish();
+      }
+    }
+    if (a.has("overrides")) {
+      const YAML::Node list = a.raw("overrides");
+      if (!list.IsSequence()) a.fail("overrides must be a list of {id, controller, params}");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string path = a.join("overrides[" + std::to_string(i) + "]");
+        if (!list[i].IsMap() || !list[i]["id"]) IMAPSIM_FAIL(source, ": ", path, ": needs an 'id'");
+        const auto id = Section(YAML::Node(), path, source).as<std::int64_t>(list[i]["id"], "id");
+        YAML::Node rest = YAML::Clone(list[i]);
+        rest.remove("id");
+        c.agents.overrides[id] = read_controller(rest, path, source);
+      }
+    }
+    a.finish();
+  }
+  {
+    Section r = s.sub("rewards");
+    r.read_finite("progress", c.rewards.progress);
+    r.read_finite("collision", c.rewards.collision);
+    r.read_finite("offroad", c.rewards.offroad);
+    r.read_finite("action_l2", c.rewards.action_l2);
+    r.read_finite("log_divergence", c.rewards.log_divergence);
+    r.finish();
+  }
+  {
+    Section t = s.sub("termination");
+    t.read("collision", c.termination.on_collision);
+    t.read("offroad", c.termination.on_offroad);
+    t.finish();
+  }
+  {
+    Section o = s.sub("observation");
+    o.read("max_agents", c.observation.max_agents);
+    o.read_finite("agent_radius_m", c.observation.agent_radius_m);
+    o.read("max_road_points", c.observation.max_road_points);
+    o.read_finite("road_radius_m", c.observation.road_radius_m);
+    o.read("lidar_rays", c.observation.lidar_rays);
+    o.read_finite("lidar_range_m", c.observation.lidar_range_m);
+    o.finish();
+    if (c.observation.max_agents < 0 || c.observation.max_road_points < 0 || c.observation.lidar_rays < 0)
+      o.fail("sizes must be >= 0");
+  }
+  s.finish();
+  return c;
+}
+
+EnvConfig EnvConfig::for_data_file(const std::string& scene) {
+  EnvConfig c;
+  c.name = fs::path(scene).filename().string();
+  c.scene = scene;
+  return c;
+}
+
+}  // namespace imapsim

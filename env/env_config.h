@@ -1,0 +1,75 @@
+#pragma once
+// Episode configuration: which scene, which agents are driven by which controller, episode
+// length, rewards, termination, observations. Read from a scenario YAML (scenarios/*.yaml); the
+// keys are documented in scenarios/README.md.
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "env/dynamics.h"
+#include "env/observation.h"
+#include "env/scenario.h"
+
+namespace imapsim {
+
+inline constexpr const char* kLogReplay = "log_replay";
+
+// A controller name with its parameters, as written in YAML. env/ treats the name as an opaque
+// label except kLogReplay, which the engine runs itself (agents placed on their recorded states).
+struct ControllerSpec {
+  std::string name = kLogReplay;
+  std::map<std::string, std::string> params;
+};
+
+struct AgentAssignment {
+  ControllerSpec ego{"log_replay", {}};
+  ControllerSpec others{"log_replay", {}};
+  std::vector<AgentType> others_types{AgentType::kVehicle};
+  double others_radius_m = 50.0;   // around the ego at the start step
+  ControllerSpec rest{"log_replay", {}};  // every remaining agent
+  std::map<std::int64_t, ControllerSpec> overrides;  // by track id
+};
+
+// Per-step reward of each simulated agent = sum of weight * term.
+struct RewardConfig {
+  double progress = 1.0;         // metres advanced along the agent's logged path this step
+  double collision = -10.0;      // 1 while overlapping another agent
+  double offroad = -5.0;         // 1 while crossing a road edge
+  double action_l2 = 0.0;        // accel^2 + yaw_rate^2 of the applied action
+  double log_divergence = 0.0;   // metres from the logged position (where the log is valid)
+};
+
+struct TerminationConfig {
+  bool on_collision = true;
+  bool on_offroad = false;
+};
+
+struct EnvConfig {
+  std::string name;
+  std::string scene;             // data file spec (resolved path)
+  int start_step = 10;
+  int episode_steps = 80;        // truncated after this many steps or at the end of the log
+  bool recenter = true;          // express the scene in the ego frame at the start step
+  DynamicsConfig dynamics;
+  AgentAssignment agents;
+  RewardConfig rewards;
+  TerminationConfig termination;
+  ObservationConfig observation;
+  std::uint64_t seed = 0;        // default seed when reset() gets none
+
+  // Parses a scenario YAML; relative `scene` paths are resolved against the YAML's folder, and a
+  // leading "$IMAPSIM_DATA/" against that environment variable (default ../shared/data). Unknown
+  // keys are errors naming the file and key.
+  static EnvConfig from_file(const std::filesystem::path& yaml_path);
+  static EnvConfig from_yaml_string(const std::string& text, const std::filesystem::path& base_dir,
+                                    const std::string& source_name);
+  // A config that log-replays every agent of a data file.
+  static EnvConfig for_data_file(const std::string& scene);
+};
+
+// The scene data folder: $IMAPSIM_DATA, else <cwd>/../shared/data.
+std::filesystem::path data_root();
+
+}  // namespace imapsim
