@@ -1,0 +1,458 @@
+#include "agents/idm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "agents/registry.h"
+#include "env/core/error.h"
+
+namespace imapsim {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDirectionSpanM = 2.0;  // WOMD points are ~0.5 m apart and jitter: smooth
+constexpr double kForkSlackM = 0.5;      // lane starts this close to the best count as a fork
+constexpr double kMinGapM = 0.1;         // keeps (s*/s)^2 finite when boxes touch
+
+Vec2 unit_or(Vec2 v, Vec2 fallback) {
+  const double n = v.norm();
+  return n > 1e-12 ? (1.0 / n) * v : fallback;
+}
+
+// Absolute angle between two directions, in [0, pi].
+double angle_between(Vec2 a, Vec2 b) { return std::fabs(std::atan2(a.cross(b), a.dot(b))); }
+
+// Direction of polyline `pts` around segment `seg`, over about kDirectionSpanM each side.
+Vec2 direction_at(const std::vector<Vec2>& pts, int seg) {
+  const int n = static_cast<int>(pts.size());
+  int lo = seg, hi = seg + 1;
+  double span = 0.0;
+  while ((lo > 0 || hi < n - 1) && span < 2.0 * kDirectionSpanM) {
+    if (lo > 0) --lo;
+    if (hi < n - 1) ++hi;
+    span = (pts[static_cast<std::size_t>(hi)] - pts[static_cast<std::size_t>(lo)]).norm();
+  }
+  return unit_or(pts[static_cast<std::size_t>(hi)] - pts[static_cast<std::size_t>(lo)], {1, 0});
+}
+
+}  // namespace
+
+struct IdmController::LaneInfo {
+  bool usable = false;  // a lane with >= 2 distinct points
+  Vec2 first, last;
+  Vec2 start_dir, end_dir;  // smoothed over kDirectionSpanM
+  Vec2 lo, hi;              // bounding box
+  int successor = -2;       // -2: not computed yet, -1: none
+};
+
+// The centre line an agent follows: lane points concatenated, then possibly a straight
+// extension. Arc lengths s grow monotonically; segment k joins pts[k] and pts[k+1].
+struct IdmController::Path {
+  std::vector<Vec2> pts;
+  std::vector<double> s;
+  std::vector<int> seg_lane;  // lane of each segment (-1: straight extension)
+  int last_lane = -1;         // lane the path currently ends on
+  bool open_end = false;      // the last segment is a straight extension
+  int hint = 0;               // segment of the agent's last projection
+
+  int segments() const { return static_cast<int>(pts.size()) - 1; }
+  void push(Vec2 p, int lane) {
+    if (!pts.empty() && (p - pts.back()).norm() < 1e-9) return;
+    if (!pts.empty()) {
+      s.push_back(s.back() + (p - pts.back()).norm());
+      seg_lane.push_back(lane);
+    } else {
+      s.push_back(0.0);
+    }
+    pts.push_back(p);
+  }
+  // Segment containing arc length `at`, searched from `from` (paths are walked locally).
+  int segment_at(double at, int from) const {
+    int k = std::clamp(from, 0, segments() - 1);
+    while (k > 0 && s[static_cast<std::size_t>(k)] > at) --k;
+    while (k + 1 < segments() && s[static_cast<std::size_t>(k + 1)] <= at) ++k;
+    return k;
+  }
+  Vec2 point_at(double at, int from) const {
+    const int k = segment_at(at, from);
+    const auto uk = static_cast<std::size_t>(k);
+    const double len = s[uk + 1] - s[uk];
+    const double u = len > 0 ? (at - s[uk]) / len : 0.0;  // may exceed 1 on the last segment
+    return pts[uk] + u * (pts[uk + 1] - pts[uk]);
+  }
+};
+
+struct Projection {
+  int seg = 0;
+  double s = 0.0;
+  double distance_m = kInf;
+};
+
+namespace {
+// Closest point to p on segments [first, last] of a path given by pts and s.
+Projection project_segments(const std::vector<Vec2>& pts, const std::vector<double>& s, Vec2 p,
+                            int first, int last) {
+  Projection best;
+  for (int k = first; k <= last; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    const Vec2 a = pts[uk], d = pts[uk + 1] - a;
+    const double len2 = d.dot(d);
+    const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+    const double dist = (p - (a + u * d)).norm();
+    if (dist < best.distance_m) {
+      best.distance_m = dist;
+      best.seg = k;
+      best.s = s[uk] + u * (s[uk + 1] - s[uk]);
+    }
+  }
+  return best;
+}
+}  // namespace
+
+struct IdmController::AgentData {
+  bool seen = false;
+  bool follows_lane = false;
+  double desired_speed_mps = std::numeric_limits<double>::quiet_NaN();
+  int leader = -1;
+  Path path;
+};
+
+IdmConfig IdmConfig::from_params(const ControllerParams& p) {
+  IdmConfig c;
+  if (p.has("desired_speed_mps")) c.desired_speed_mps = p.get("desired_speed_mps", 0.0);
+  c.time_headway_s = p.get("time_headway_s", c.time_headway_s);
+  c.min_gap_m = p.get("min_gap_m", c.min_gap_m);
+  c.max_accel_mps2 = p.get("max_accel_mps2", c.max_accel_mps2);
+  c.comfortable_decel_mps2 = p.get("comfortable_decel_mps2", c.comfortable_decel_mps2);
+  c.exponent = p.get("exponent", c.exponent);
+  c.lookahead_m = p.get("lookahead_m", c.lookahead_m);
+  c.lane_search_radius_m = p.get("lane_search_radius_m", c.lane_search_radius_m);
+  c.lane_heading_tolerance_rad =
+      p.get("lane_heading_tolerance_deg", c.lane_heading_tolerance_rad * 180.0 / kPi) * kPi /
+      180.0;
+  c.lane_half_width_m = p.get("lane_half_width_m", c.lane_half_width_m);
+  c.max_lane_join_m = p.get("max_lane_join_m", c.max_lane_join_m);
+  c.pursuit_time_s = p.get("pursuit_time_s", c.pursuit_time_s);
+  c.pursuit_min_m = p.get("pursuit_min_m", c.pursuit_min_m);
+  c.pursuit_max_m = p.get("pursuit_max_m", c.pursuit_max_m);
+
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0)) IMAPSIM_FAIL("idm parameter '", name, "' must be positive, got ", v);
+  };
+  auto non_negative = [](const char* name, double v) {
+    if (!(v >= 0)) IMAPSIM_FAIL("idm parameter '", name, "' must be >= 0, got ", v);
+  };
+  if (c.desired_speed_mps) non_negative("desired_speed_mps", *c.desired_speed_mps);
+  non_negative("time_headway_s", c.time_headway_s);
+  non_negative("min_gap_m", c.min_gap_m);
+  positive("max_accel_mps2", c.max_accel_mps2);
+  positive("comfortable_decel_mps2", c.comfortable_decel_mps2);
+  positive("exponent", c.exponent);
+  positive("lookahead_m", c.lookahead_m);
+  non_negative("lane_search_radius_m", c.lane_search_radius_m);
+  positive("lane_heading_tolerance_deg", c.lane_heading_tolerance_rad);
+  positive("lane_half_width_m", c.lane_half_width_m);
+  non_negative("max_lane_join_m", c.max_lane_join_m);
+  non_negative("pursuit_time_s", c.pursuit_time_s);
+  positive("pursuit_min_m", c.pursuit_min_m);
+  if (c.pursuit_max_m < c.pursuit_min_m)
+    IMAPSIM_FAIL("idm parameter 'pursuit_max_m' (", c.pursuit_max_m,
+                 ") must be >= 'pursuit_min_m' (", c.pursuit_min_m, ")");
+  return c;
+}
+
+IdmController::IdmController(IdmConfig config) : config_(config) {}
+IdmController::IdmController(const ControllerParams& params)
+    : config_(IdmConfig::from_params(params)) {}
+IdmController::~IdmController() = default;
+
+void IdmController::prepare_lanes(const Scenario& scenario) {
+  const RoadGraph& graph = scenario.road_graph;
+  lanes_.assign(graph.size(), LaneInfo{});
+  for (int i : graph.of_type(RoadType::kLane)) {
+    const auto& pts = graph.polylines()[static_cast<std::size_t>(i)].points_m;
+    LaneInfo& lane = lanes_[static_cast<std::size_t>(i)];
+    if (pts.size() < 2 || (pts.back() - pts.front()).norm() < 1e-6) continue;
+    lane.usable = true;
+    lane.first = pts.front();
+    lane.last = pts.back();
+    lane.start_dir = direction_at(pts, 0);
+    lane.end_dir = direction_at(pts, static_cast<int>(pts.size()) - 2);
+    lane.lo = lane.hi = pts.front();
+    for (Vec2 p : pts) {
+      lane.lo = {std::min(lane.lo.x, p.x), std::min(lane.lo.y, p.y)};
+      lane.hi = {std::max(lane.hi.x, p.x), std::max(lane.hi.y, p.y)};
+    }
+  }
+}
+
+void IdmController::reset(const WorldView& world, std::span<const int> agents, std::uint64_t) {
+  scenario_ = &world.scenario;
+  prepare_lanes(world.scenario);
+  agents_.assign(world.scenario.tracks.size(), AgentData{});
+  const EnvState& now = world.now();
+  for (int i : agents) {
+    IMAPSIM_CHECK(i >= 0 && i < static_cast<int>(agents_.size()), "agent index ", i);
+    if (static_cast<std::size_t>(i) < now.present.size() && now.present[static_cast<std::size_t>(i)])
+      init_agent(world, i);
+  }
+}
+
+void IdmController::init_agent(const WorldView& world, int agent) {
+  const Scenario& sc = world.scenario;
+  const auto ua = static_cast<std::size_t>(agent);
+  const Track& track = sc.tracks[ua];
+  const AgentState& st = world.now().agents.at(ua);
+  AgentData& data = agents_[ua];
+  data = AgentData{};
+  data.seen = true;
+  const Vec2 p = st.position();
+  const Vec2 heading = unit_or({st.cos_heading, st.sin_heading}, {1, 0});
+
+  // Nearest agreeing lane; the bounding boxes spare most projections.
+  int best_lane = -1;
+  PolylineHit best_hit;
+  best_hit.distance_m = kInf;
+  if (track.type != AgentType::kPedestrian) {
+    const double r = config_.lane_search_radius_m;
+    for (int i : sc.road_graph.of_type(RoadType::kLane)) {
+      const LaneInfo& lane = lanes_[static_cast<std::size_t>(i)];
+      if (!lane.usable || p.x < lane.lo.x - r || p.x > lane.hi.x + r || p.y < lane.lo.y - r ||
+          p.y > lane.hi.y + r)
+        continue;
+      const PolylineHit hit = sc.road_graph.project(i, p);
+      if (hit.distance_m > r || hit.distance_m >= best_hit.distance_m) continue;
+      const auto& pts = sc.road_graph.polylines()[static_cast<std::size_t>(i)].points_m;
+      if (angle_between(direction_at(pts, hit.segment), heading) >
+          config_.lane_heading_tolerance_rad)
+        continue;
+      best_lane = i;
+      best_hit = hit;
+    }
+  }
+
+  Path& path = data.path;
+  if (best_lane >= 0) {
+    data.follows_lane = true;
+    for (Vec2 q : sc.road_graph.polylines()[static_cast<std::size_t>(best_lane)].points_m)
+      path.push(q, best_lane);
+    path.last_lane = best_lane;
+    path.hint = std::clamp(best_hit.segment, 0, path.segments() - 1);
+    if (config_.desired_speed_mps) {
+      data.desired_speed_mps = *config_.desired_speed_mps;
+    } else {
+      double v0 = st.speed_mps;
+      for (std::size_t t = 0; t < track.valid.size() && t < track.velocity_mps.size(); ++t)
+        if (track.valid[t]) v0 = std::max(v0, track.velocity_mps[t].norm());
+      data.desired_speed_mps = v0;
+    }
+  } else {
+    // Constant velocity along the current heading, braking for whatever is straight ahead.
+    data.follows_lane = false;
+    path.push(p, -1);
+    path.push(p + 1.0 * heading, -1);
+    path.open_end = true;
+    path.hint = 0;
+    data.desired_speed_mps = st.speed_mps;
+  }
+}
+
+int IdmController::successor(int lane_index) {
+  LaneInfo& lane = lanes_[static_cast<std::size_t>(lane_index)];
+  if (lane.successor != -2) return lane.successor;
+  const auto& lanes = scenario_->road_graph.of_type(RoadType::kLane);
+  // Pass 1: the closest agreeing start. Pass 2: among starts within kForkSlackM of it, the
+  // straightest (ties: lowest index), so that a fork continues straight on.
+  double closest = kInf;
+  for (int i : lanes) {
+    const LaneInfo& next = lanes_[static_cast<std::size_t>(i)];
+    if (i == lane_index || !next.usable) continue;
+    const double d = (next.first - lane.last).norm();
+    if (d <= config_.max_lane_join_m && d < closest &&
+        angle_between(next.start_dir, lane.end_dir) <= config_.lane_heading_tolerance_rad)
+      closest = d;
+  }
+  int best = -1;
+  double best_angle = kInf;
+  if (closest < kInf) {
+    for (int i : lanes) {
+      const LaneInfo& next = lanes_[static_cast<std::size_t>(i)];
+      if (i == lane_index || !next.usable) continue;
+      const double d = (next.first - lane.last).norm();
+      const double angle = angle_between(next.start_dir, lane.end_dir);
+      if (d <= closest + kForkSlackM && angle <= config_.lane_heading_tolerance_rad &&
+          angle < best_angle) {
+        best = i;
+        best_angle = angle;
+      }
+    }
+  }
+  lane.successor = best;
+  return best;
+}
+
+void IdmController::extend(Path& path, double needed_s) {
+  // Each pass appends a lane or lengthens the straight end; the guard stops lane cycles made of
+  // tiny lanes from spinning (a real path needs a handful of lanes per episode).
+  for (int guard = 0; path.s.back() < needed_s && guard < 64; ++guard) {
+    if (!path.open_end) {
+      const int next = path.last_lane >= 0 ? successor(path.last_lane) : -1;
+      if (next >= 0) {
+        const auto& pts = scenario_->road_graph.polylines()[static_cast<std::size_t>(next)].points_m;
+        for (std::size_t k = 0; k < pts.size(); ++k)
+          path.push(pts[k], k == 0 ? path.last_lane : next);  // the join belongs to the old lane
+        path.last_lane = next;
+        continue;
+      }
+      const Vec2 dir = path.last_lane >= 0
+                           ? lanes_[static_cast<std::size_t>(path.last_lane)].end_dir
+                           : Vec2{1, 0};
+      path.push(path.pts.back() + (needed_s - path.s.back() + 10.0) * dir, -1);
+      path.open_end = true;
+      continue;
+    }
+    const std::size_t n = path.pts.size();
+    const Vec2 dir = unit_or(path.pts[n - 1] - path.pts[n - 2], {1, 0});
+    const double extra = needed_s - path.s.back() + 10.0;
+    path.pts[n - 1] = path.pts[n - 1] + extra * dir;
+    path.s[n - 1] += extra;
+  }
+}
+
+Action IdmController::act_one(const WorldView& world, int agent, double max_half_diag_m) {
+  const auto ua = static_cast<std::size_t>(agent);
+  AgentData& data = agents_[ua];
+  Path& path = data.path;
+  const EnvState& now = world.now();
+  const AgentState& st = now.agents[ua];
+  const Track& track = world.scenario.tracks[ua];
+  const Vec2 p = st.position();
+  const double v = std::max(0.0, st.speed_mps);
+  const double dt = world.dynamics.dt_s;
+
+  // Where the agent is on its path: a local search around last step's segment.
+  const double hint_s = path.s[static_cast<std::size_t>(path.hint)];
+  const double reach = std::max(5.0, 3.0 * v * dt + 2.0);
+  extend(path, hint_s + reach + std::max(config_.lookahead_m, config_.pursuit_max_m) + 5.0);
+  Projection self = project_segments(path.pts, path.s, p, path.segment_at(hint_s - 3.0, path.hint),
+                                     path.segment_at(hint_s + reach, path.hint));
+  path.hint = self.seg;
+  const double s_self = self.s;
+  const double half_length = 0.5 * track.length_m, half_width = 0.5 * track.width_m;
+
+  // Leader: the closest present agent ahead inside the corridor.
+  const int first = self.seg;
+  const int last = path.segment_at(s_self + config_.lookahead_m, first);
+  Vec2 lo = path.pts[static_cast<std::size_t>(first)], hi = lo;
+  for (int k = first + 1; k <= last + 1; ++k) {
+    const Vec2 q = path.pts[static_cast<std::size_t>(k)];
+    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)};
+    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
+  }
+  const double inflate = std::max(config_.lane_half_width_m, half_width) + max_half_diag_m;
+  lo = {lo.x - inflate, lo.y - inflate};
+  hi = {hi.x + inflate, hi.y + inflate};
+
+  double best_gap = kInf, leader_speed = 0.0;
+  int leader = -1;
+  for (std::size_t j = 0; j < now.agents.size(); ++j) {
+    if (j == ua || j >= now.present.size() || !now.present[j]) continue;
+    const AgentState& other = now.agents[j];
+    const Vec2 q = other.position();
+    if (q.x < lo.x || q.x > hi.x || q.y < lo.y || q.y > hi.y) continue;
+    const Projection hit = project_segments(path.pts, path.s, q, first, last);
+    if (!(hit.s > s_self) || hit.s - s_self > config_.lookahead_m) continue;
+    const auto uk = static_cast<std::size_t>(hit.seg);
+    const Vec2 dir = unit_or(path.pts[uk + 1] - path.pts[uk], {1, 0});
+    const double c = std::fabs(dir.dot({other.cos_heading, other.sin_heading}));
+    const double s = std::fabs(dir.cross({other.cos_heading, other.sin_heading}));
+    const Track& ot = world.scenario.tracks[j];
+    const double ext_lat = 0.5 * ot.length_m * s + 0.5 * ot.width_m * c;
+    const double ext_lon = 0.5 * ot.length_m * c + 0.5 * ot.width_m * s;
+    if (hit.distance_m > config_.lane_half_width_m && hit.distance_m - ext_lat > half_width) continue;
+    const double gap = hit.s - s_self - half_length - ext_lon;
+    if (gap < best_gap) {
+      best_gap = gap;
+      leader = static_cast<int>(j);
+      leader_speed = other.speed_mps * dir.dot({other.cos_heading, other.sin_heading});
+    }
+  }
+  data.leader = leader;
+
+  // IDM longitudinal acceleration.
+  const double a = config_.max_accel_mps2, b = config_.comfortable_decel_mps2;
+  const double v0 = data.desired_speed_mps;
+  double accel = v0 < kParkedSpeedMps ? -std::min(b, dt > 0 ? v / dt : b)
+                                       : a * (1.0 - std::pow(v / v0, config_.exponent));
+  if (leader >= 0) {
+    const double dv = v - leader_speed;
+    const double s_star = config_.min_gap_m +
+                          std::max(0.0, v * config_.time_headway_s + v * dv / (2.0 * std::sqrt(a * b)));
+    const double ratio = s_star / std::max(best_gap, kMinGapM);
+    accel -= a * ratio * ratio;
+  }
+
+  // Pure pursuit on the path; fallback agents keep their heading.
+  double yaw_rate = 0.0;
+  if (data.follows_lane && v > 0) {
+    const double ld = std::clamp(config_.pursuit_time_s * v, config_.pursuit_min_m, config_.pursuit_max_m);
+    const Vec2 d = path.point_at(s_self + ld, self.seg) - p;
+    const double dist = d.norm();
+    if (dist > 1e-9) {
+      const double sin_alpha = Vec2{st.cos_heading, st.sin_heading}.cross(d) / dist;
+      yaw_rate = 2.0 * v * sin_alpha / dist;
+    }
+  }
+
+  const DynamicsConfig& dyn = world.dynamics;
+  return Action{std::clamp(accel, -dyn.max_accel_mps2, dyn.max_accel_mps2),
+                std::clamp(yaw_rate, -dyn.max_yaw_rate_radps, dyn.max_yaw_rate_radps)};
+}
+
+void IdmController::act(const WorldView& world, std::span<const int> agents, std::span<Action> out) {
+  IMAPSIM_CHECK(out.size() == agents.size(), "act: ", out.size(), " actions for ", agents.size(),
+                " agents");
+  IMAPSIM_CHECK(scenario_ == &world.scenario, "IdmController::act before reset, or with another "
+                                              "scenario than the one given at reset");
+  const EnvState& now = world.now();
+  IMAPSIM_CHECK(now.agents.size() == world.scenario.tracks.size(), "state has ", now.agents.size(),
+                " agents for ", world.scenario.tracks.size(), " tracks");
+  // The largest box among present agents bounds how far outside the corridor a centre can lie
+  // and still reach into it.
+  double max_half_diag = 0.0;
+  for (std::size_t j = 0; j < now.agents.size(); ++j)
+    if (j < now.present.size() && now.present[j]) {
+      const Track& t = world.scenario.tracks[j];
+      max_half_diag = std::max(max_half_diag, 0.5 * std::hypot(t.length_m, t.width_m));
+    }
+  for (std::size_t k = 0; k < agents.size(); ++k) {
+    const int i = agents[k];
+    IMAPSIM_CHECK(i >= 0 && i < static_cast<int>(agents_.size()), "agent index ", i);
+    if (!agents_[static_cast<std::size_t>(i)].seen) init_agent(world, i);
+    out[k] = act_one(world, i, max_half_diag);
+  }
+}
+
+std::optional<int> IdmController::lane_of(int agent) const {
+  if (agent < 0 || agent >= static_cast<int>(agents_.size())) return std::nullopt;
+  const AgentData& data = agents_[static_cast<std::size_t>(agent)];
+  if (!data.seen || !data.follows_lane) return std::nullopt;
+  const int lane = data.path.seg_lane[static_cast<std::size_t>(data.path.hint)];
+  return lane >= 0 ? std::optional<int>(lane) : std::nullopt;
+}
+
+double IdmController::desired_speed_of(int agent) const {
+  if (agent < 0 || agent >= static_cast<int>(agents_.size()))
+    return std::numeric_limits<double>::quiet_NaN();
+  return agents_[static_cast<std::size_t>(agent)].desired_speed_mps;
+}
+
+int IdmController::leader_of(int agent) const {
+  if (agent < 0 || agent >= static_cast<int>(agents_.size())) return -1;
+  return agents_[static_cast<std::size_t>(agent)].leader;
+}
+
+}  // namespace imapsim

@@ -1,0 +1,99 @@
+#pragma once
+// Intelligent Driver Model (Treiber, Hennecke, Helbing 2000) car-following along the agent's
+// lane, with pure-pursuit steering on the lane centre line. Reactive: it brakes for any present
+// agent in its path, whatever controls that agent.
+//
+// Path. At reset (or at the first act() that sees the agent) the agent takes the lane polyline
+// (RoadType::kLane) nearest to it, within lane_search_radius_m, whose local direction agrees
+// with its heading within lane_heading_tolerance_rad. The WOMD JSON export has no lane
+// connectivity, so when the path ahead runs short the controller continues on the lane whose
+// FIRST point is closest to the current lane's LAST point (within max_lane_join_m) and whose
+// start direction agrees with the lane's end direction within the heading tolerance; where
+// several start within 0.5 m of the closest (a fork), the straightest one wins. With no such lane
+// the path goes on straight past the lane end. Vehicles and cyclists with no lane nearby, and
+// pedestrians always, fall back to constant velocity (zero yaw rate, desired speed = speed at
+// reset) with IDM braking for agents straight ahead along their heading.
+//
+// Speed. accel = a [1 - (v/v0)^delta - (s*/s)^2], s* = s0 + max(0, v T + v dv / (2 sqrt(a b))),
+// with s the gap to the leader and dv = v - v_leader (v_leader = leader speed projected on the
+// path direction). v0 is desired_speed_mps when given, else max(speed at reset, largest logged
+// speed of the track over its valid steps), so a car parked in the log stays parked. Below
+// kParkedSpeedMps the agent simply brakes (at most b) to a stop. The leader is the present
+// agent ahead along the path, within lookahead_m, whose centre lies within lane_half_width_m of
+// the path centre line or whose box reaches into the agent's own corridor (half its width);
+// gap = arc-length distance of the centres minus the two boxes' half extents along the path.
+//
+// Steering. yaw rate = 2 v sin(alpha) / L, alpha the angle from the heading to the path point
+// L_d = clamp(pursuit_time_s * v, pursuit_min_m, pursuit_max_m) ahead of the agent's projection
+// (L its distance). Output is clipped to the DynamicsConfig bounds. Deterministic: no RNG, fixed
+// iteration order.
+#include <optional>
+#include <vector>
+
+#include "agents/controller.h"
+
+namespace imapsim {
+
+struct ControllerParams;
+
+struct IdmConfig {
+  std::optional<double> desired_speed_mps;  // same v0 for every agent; default per agent (above)
+  double time_headway_s = 1.5;              // T
+  double min_gap_m = 2.0;                   // s0
+  double max_accel_mps2 = 1.5;              // a
+  double comfortable_decel_mps2 = 2.0;      // b
+  double exponent = 4.0;                    // delta
+  double lookahead_m = 60.0;                // leader search distance along the path
+  double lane_search_radius_m = 2.5;        // lane must be this close at reset
+  double lane_heading_tolerance_rad = 0.7853981633974483;  // 45 degrees
+  double lane_half_width_m = 1.8;
+  double max_lane_join_m = 5.0;             // lane end to next lane start
+  double pursuit_time_s = 1.0;
+  double pursuit_min_m = 5.0;
+  double pursuit_max_m = 25.0;
+
+  // Reads the parameters of the same names (desired_speed_mps, time_headway_s, ...; the
+  // tolerance as lane_heading_tolerance_deg). Throws Error on a non-positive value where a
+  // positive one is needed.
+  static IdmConfig from_params(const ControllerParams& params);
+};
+
+class IdmController final : public Controller {
+ public:
+  static constexpr double kParkedSpeedMps = 0.2;
+
+  explicit IdmController(IdmConfig config = {});
+  explicit IdmController(const ControllerParams& params);
+  ~IdmController() override;
+
+  std::string name() const override { return "idm"; }
+  void reset(const WorldView& world, std::span<const int> agents, std::uint64_t seed) override;
+  void act(const WorldView& world, std::span<const int> agents, std::span<Action> out) override;
+
+  const IdmConfig& config() const { return config_; }
+  // Polyline index (RoadGraph::polylines()) of the lane under the agent's last projection;
+  // nullopt for a fallback agent, an agent not yet seen, or one past the end of its last lane.
+  std::optional<int> lane_of(int agent) const;
+  // The v0 the agent drives with (NaN for an agent not yet seen).
+  double desired_speed_of(int agent) const;
+  // Track index of the leader found at the last act(), or -1.
+  int leader_of(int agent) const;
+
+ private:
+  struct LaneInfo;
+  struct Path;
+  struct AgentData;
+
+  void prepare_lanes(const Scenario& scenario);
+  void init_agent(const WorldView& world, int agent);
+  int successor(int lane);
+  void extend(Path& path, double needed_s);
+  Action act_one(const WorldView& world, int agent, double max_half_diag_m);
+
+  IdmConfig config_;
+  const Scenario* scenario_ = nullptr;  // the one seen at reset; only for a contract check
+  std::vector<LaneInfo> lanes_;         // per polyline index (non-lanes left empty)
+  std::vector<AgentData> agents_;       // per track index
+};
+
+}  // namespace imapsim
