@@ -15,6 +15,8 @@ function(imapsim_library name)
   imapsim_target_defaults(${name})
 endfunction()
 
+# Tests find real data through tests/support/test_data.h: $IMAPSIM_DATA, else the shared
+# folder beside the repository (IMAPSIM_SOURCE_DIR/../shared/data); they fail when it is missing.
 # imapsim_test(NAME SOURCES ... DEPS ...): one GoogleTest executable registered with CTest.
 function(imapsim_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})

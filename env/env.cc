@@ -83,6 +83,15 @@ void Env::setup() {
   action_space_ = imapsim::action_space(config_.dynamics);
   rng_.seed(config_.seed);
   seed_ = config_.seed;
+  possible_agents_ = simulated_at(start);
+}
+
+std::vector<AgentId> Env::simulated_at(int step) const {
+  std::vector<AgentId> ids;
+  for (std::size_t i = 0; i < replayed_.size(); ++i)
+    if (!replayed_[i] && scenario_->tracks[i].valid_at(step)) ids.push_back(scenario_->tracks[i].id);
+  std::sort(ids.begin(), ids.end());
+  return ids;
 }
 
 const EnvState& Env::state() const {
@@ -156,17 +165,15 @@ ResetResult Env::reset(std::optional<std::uint64_t> seed, const ResetOptions& op
 
   EnvState st = log_state(s, start);
   const int n = static_cast<int>(s.tracks.size());
-  possible_agents_.clear();
+  possible_agents_ = simulated_at(start);
   std::normal_distribution<double> noise(0.0, 1.0);
   for (int i = 0; i < n; ++i) {
     if (replayed_[i] || !st.present[i]) continue;
-    possible_agents_.push_back(s.tracks[i].id);
     if (options.initial_position_noise_m > 0) {
       st.agents[i].x_m += options.initial_position_noise_m * noise(rng_);
       st.agents[i].y_m += options.initial_position_noise_m * noise(rng_);
     }
   }
-  std::sort(possible_agents_.begin(), possible_agents_.end());
   agents_ = possible_agents_;
   detect_collisions(s, *checker_, st);
   history_.clear();

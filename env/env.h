@@ -80,6 +80,8 @@ class Env {
   void close();
 
   const std::vector<AgentId>& agents() const { return agents_; }
+  // Simulated agents present at the start step (known before reset; reset with another
+  // start_step recomputes them).
   const std::vector<AgentId>& possible_agents() const { return possible_agents_; }
   // The same object for every agent and every call.
   const BoxSpace& observation_space(AgentId id) const;
@@ -109,6 +111,7 @@ class Env {
 
  private:
   void setup();
+  std::vector<AgentId> simulated_at(int step) const;
   void observe(AgentId id, Observation& out) const;
   double ego_nearest_distance() const;
 

@@ -19,19 +19,21 @@ namespace {
 // Walks a YAML mapping and rejects keys nobody read, so a typo is an error, not a silent default.
 class Section {
  public:
+  // An absent or empty (null) section reads as all defaults.
   Section(const YAML::Node& node, std::string path, const std::string& source)
-      : node_(node), path_(std::move(path)), source_(source) {
-    if (node_ && !node_.IsMap()) fail("must be a mapping");
+      : node_(present(node) ? node : YAML::Node(YAML::NodeType::Undefined)), path_(std::move(path)), source_(source) {
+    if (present(node_) && !node_.IsMap()) fail("must be a mapping");
   }
+  static bool present(const YAML::Node& n) { return n.IsDefined() && !n.IsNull(); }
   ~Section() = default;
 
   bool has(const std::string& key) {
     seen_.insert(key);
-    return node_ && node_[key];
+    return present(node_) && present(node_[key]);
   }
   YAML::Node raw(const std::string& key) {
     seen_.insert(key);
-    return node_ ? node_[key] : YAML::Node();
+    return has(key) ? YAML::Node(node_[key]) : YAML::Node(YAML::NodeType::Undefined);
   }
   template <typename T>
   void read(const std::string& key, T& value) {
@@ -44,7 +46,7 @@ class Section {
   }
   Section sub(const std::string& key) { return Section(raw(key), join(key), source_); }
   void finish() const {
-    if (!node_) return;
+    if (!present(node_)) return;
     for (const auto& kv : node_) {
       const auto key = kv.first.as<std::string>();
       if (!seen_.count(key)) {
@@ -76,7 +78,7 @@ class Section {
   const std::string& source() const { return source_; }
 
  private:
-  YAML::Node node_;
+  const YAML::Node node_;  // const: operator[] on a missing key must not insert it
   std::string path_;
   const std::string& source_;
   std::set<std::string> seen_;
@@ -84,7 +86,7 @@ class Section {
 
 ControllerSpec read_controller(const YAML::Node& node, const std::string& path, const std::string& source) {
   ControllerSpec spec;
-  if (!node) return spec;
+  if (!Section::present(node)) return spec;
   if (node.IsScalar()) {
     spec.name = node.as<std::string>();
     return spec;

@@ -1,3 +1,7 @@
 imapsim_test(env_core_test
   SOURCES dynamics_test.cc scenario_test.cc road_graph_test.cc
   DEPS imapsim_env_core)
+
+imapsim_test(env_test
+  SOURCES env_config_test.cc observation_test.cc env_api_test.cc env_episode_test.cc
+  DEPS imapsim_env)

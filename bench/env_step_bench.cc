@@ -1,0 +1,115 @@
+// Engine throughput on real WOMD scenes with about 6, 36 and 100 simulated vehicles:
+//   core:  the pure step (unicycle for every vehicle + FCL collisions and offroad), what planners
+//          and batch tools call;
+//   env:   Env::step, i.e. the same plus rewards, infos and every agent's vector observation
+//          (16 nearest agents, up to 1000 road points within 80 m).
+// Reported as agent-steps per second (items_per_second). Run: build/bench/imapsim_bench_env
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+
+#include "env/collision/collision_checker.h"
+#include "env/env.h"
+#include "env/io/scenario_loader.h"
+#include "env/step.h"
+
+namespace imapsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+int vehicles_at(const Scenario& s, int step) {
+  int n = 0;
+  for (const auto& t : s.tracks) n += t.type == AgentType::kVehicle && t.valid_at(step);
+  return n;
+}
+
+// The scene (of the shared data set) whose vehicle count at step 10 is nearest `target`.
+const Scenario& scene_with_vehicles(int target) {
+  static std::map<int, Scenario> cache;
+  if (auto it = cache.find(target); it != cache.end()) return it->second;
+  static std::vector<Scenario> all = [] {
+    std::vector<Scenario> scenes;
+    const fs::path root = data_root() / "womd";
+    for (const char* split : {"train", "val"}) {
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(root / split)) files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      for (const auto& f : files) {
+        Scenario s = load_scenario(f);
+        if (s.num_steps == 91) scenes.push_back(std::move(s));
+      }
+    }
+    return scenes;
+  }();
+  const Scenario* best = nullptr;
+  for (const auto& s : all)
+    if (!best || std::abs(vehicles_at(s, 10) - target) < std::abs(vehicles_at(*best, 10) - target)) best = &s;
+  return cache.emplace(target, *best).first->second;
+}
+
+EnvConfig all_vehicles_simulated(const Scenario& s) {
+  EnvConfig c;
+  c.name = s.name;
+  c.agents.ego.name = "bench";
+  c.agents.others.name = "bench";
+  c.agents.others_radius_m = 1e9;
+  c.termination.on_collision = false;  // keep the agent count constant
+  c.episode_steps = 80;
+  return c;
+}
+
+void BM_CoreStep(benchmark::State& state) {
+  const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+  const int n = static_cast<int>(s.tracks.size());
+  std::vector<std::uint8_t> replayed(n, 1);
+  int simulated = 0;
+  for (int i = 0; i < n; ++i)
+    if (s.tracks[i].type == AgentType::kVehicle && s.tracks[i].valid_at(10)) replayed[i] = 0, ++simulated;
+  CollisionChecker checker(s.road_graph);
+  const DynamicsConfig dynamics;
+  std::vector<Action> actions(n, Action{0.5, 0.05});
+  EnvState a = log_state(s, 10), b;
+  for (auto _ : state) {
+    if (a.step >= 89) a = log_state(s, 10);  // keep replayed agents inside their logs
+    advance(s, replayed, a, actions, dynamics, b);
+    detect_collisions(s, checker, b);
+    std::swap(a, b);
+    benchmark::DoNotOptimize(a.collision_pairs.data());
+  }
+  state.SetItemsProcessed(state.iterations() * simulated);
+  state.counters["vehicles"] = simulated;
+  state.counters["tracks"] = n;
+}
+
+void BM_EnvStepWithObservations(benchmark::State& state) {
+  const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+  Env env(all_vehicles_simulated(s), s);
+  AgentMap<Action> actions;
+  std::int64_t agent_steps = 0;
+  env.reset(0);
+  for (auto _ : state) {
+    if (env.done()) {
+      state.PauseTiming();
+      env.reset(0);
+      state.ResumeTiming();
+    }
+    actions.clear();
+    for (AgentId id : env.agents()) actions[id] = Action{0.5, 0.05};
+    agent_steps += static_cast<std::int64_t>(actions.size());
+    benchmark::DoNotOptimize(env.step(actions));
+  }
+  state.SetItemsProcessed(agent_steps);
+  state.counters["vehicles"] = static_cast<double>(env.possible_agents().size());
+}
+
+BENCHMARK(BM_CoreStep)->Arg(6)->Arg(36)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EnvStepWithObservations)->Arg(6)->Arg(36)->Arg(100)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace imapsim
+
+BENCHMARK_MAIN();
