@@ -364,14 +364,18 @@ TEST(ScenarioLoaderErrors, EmptyObjects) {
 }
 
 TEST(ScenarioLoaderErrors, NonFiniteOrAbsurdAtValidSteps) {
-  const std::string text = small_womd_scene().dump();
-  // 1e400 overflows a double: at a valid step it is an error...
-  std::string bad = text;
+  // 1e400 overflows a double: an error anywhere (nlohmann-json rejects it as well).
   json scene = small_womd_scene();
-  scene["objects"][0]["heading"][12] = 12345.0;
-  bad = scene.dump();
-  bad.replace(bad.find("12345.0"), 7, "1e400");
-  EXPECT_CONTAINS(parse_error(bad), "mem.json: objects[0].heading[12]: inf at a valid step is not finite");
+  scene["objects"][1]["heading"][2] = 12345.0;  // an invalid step
+  std::string bad = scene.dump();
+  const auto at = bad.find("12345.0");
+  bad.replace(at, 7, "-1e400");
+  EXPECT_CONTAINS(parse_error(bad), "mem.json: invalid JSON at byte " + std::to_string(at));
+  EXPECT_CONTAINS(parse_error(bad), "in objects[1].heading[2]: number -1e400 overflows a double");
+  // Finite but absurd numbers are errors at valid steps...
+  scene = small_womd_scene();
+  scene["objects"][0]["heading"][12] = 1e200;
+  EXPECT_CONTAINS(scene_error(scene), "mem.json: objects[0].heading[12]: 1e+200 at a valid step is not finite or beyond");
   scene = small_womd_scene();
   scene["objects"][1]["position"][30]["x"] = 1e300;
   EXPECT_CONTAINS(scene_error(scene), "objects[1].position[30]: (1e+300, 3.5) at a valid step");
@@ -390,11 +394,9 @@ TEST(ScenarioLoaderErrors, NonFiniteOrAbsurdAtValidSteps) {
 
   // ...while at an invalid step (objects[1] steps 0..4) any number is ignored.
   scene = small_womd_scene();
-  scene["objects"][1]["heading"][2] = 12345.0;
+  scene["objects"][1]["heading"][2] = -1e300;
   scene["objects"][1]["position"][3]["x"] = 1e300;
-  bad = scene.dump();
-  bad.replace(bad.find("12345.0"), 7, "-1e999");
-  const Scenario s = parse_womd_json(bad, "mem.json");
+  const Scenario s = parse_womd_json(scene.dump(), "mem.json");
   EXPECT_TRUE(std::isnan(s.tracks[1].heading_rad[2]));
   EXPECT_TRUE(std::isnan(s.tracks[1].position_m[3].x));
 }
@@ -464,7 +466,7 @@ TEST(ScenarioLoaderErrors, AcceptsUnknownKeysAndLightForms) {
   EXPECT_EQ(parse_womd_json(text, "m").name, "caf\xc3\xa9 \xf0\x9f\x9a\x97");
   scene = small_womd_scene();
   scene["tl_states"]["7"]["state"] = {"LANE_STATE_STOP", "LANE_STATE_ARROW_GO", "unknown"};
-  EXPECT_EQ(parse_womd_json(scene.dump(), "m").traffic_lights[0].state[10], SignalState::kArrowGo);
+  EXPECT_EQ(parse_womd_json(scene.dump(), "m").traffic_lights[0].state[9], SignalState::kArrowGo);
 }
 
 TEST(ScenarioLoaderErrors, DeepNestingIsAnErrorNotACrash) {

@@ -1,0 +1,114 @@
+#include "env/io/scenario_loader.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <system_error>
+
+#include "env/core/error.h"
+#include "env/io/gzip.h"
+
+namespace imapsim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kProbeBytes = 4096;
+constexpr std::size_t kMaxFileBytes = io::kMaxDecompressedBytes;
+
+// Up to `limit` bytes from the start of `path` (the whole file when limit is npos).
+std::string read_bytes(const fs::path& path, std::size_t limit) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  if (ec) IMAPSIM_FAIL(path.string(), ": cannot read: ", ec.message());
+  if (limit == std::string::npos && size > kMaxFileBytes)
+    IMAPSIM_FAIL(path.string(), ": file of ", size, " bytes exceeds the ", kMaxFileBytes, "-byte limit");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) IMAPSIM_FAIL(path.string(), ": cannot open: ", std::strerror(errno));
+  std::string bytes(std::min<std::uintmax_t>(size, limit), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (static_cast<std::size_t>(in.gcount()) != bytes.size()) IMAPSIM_FAIL(path.string(), ": short read");
+  return bytes;
+}
+
+// WOMD JSON, plain or gzip: the (decompressed) content starts with '{' after optional BOM and
+// whitespace.
+bool probe_womd_json(const fs::path&, std::string_view first_bytes) {
+  std::string inflated;
+  if (io::is_gzip(first_bytes)) {
+    inflated = io::gunzip_prefix(first_bytes, 256);
+    // Undecodable gzip: claim it so that gunzip() reports the corruption precisely.
+    if (inflated.empty()) return true;
+    first_bytes = inflated;
+  }
+  if (first_bytes.starts_with("\xEF\xBB\xBF")) first_bytes.remove_prefix(3);
+  const auto start = first_bytes.find_first_not_of(" \t\r\n");
+  return start != std::string_view::npos && first_bytes[start] == '{';
+}
+
+std::vector<Scenario> load_womd_json_all(const std::string& spec, const LoadOptions& options) {
+  if (!fs::is_regular_file(spec))
+    IMAPSIM_FAIL(spec, ": a WOMD JSON file holds one scene and takes no selector (':INDEX' or '@ID')");
+  std::vector<Scenario> out;
+  out.push_back(parse_womd_json(read_scenario_text(spec), spec, options));
+  return out;
+}
+
+// The registry: one line per format, probed in this order.
+constexpr ScenarioFormat kFormats[] = {
+    {"womd-json", "WOMD scene as GPUDrive/Nocturne JSON, plain or gzip", probe_womd_json, load_womd_json_all},
+};
+
+std::string known_formats() {
+  std::string out;
+  for (const auto& f : kFormats)
+    out += (out.empty() ? "" : "; ") + std::string(f.name) + " (" + std::string(f.description) + ")";
+  return out;
+}
+
+// The filesystem path a spec refers to: the spec itself, or the spec less a selector suffix.
+fs::path resolve_spec(const std::string& spec) {
+  std::error_code ec;
+  if (fs::exists(spec, ec)) return spec;
+  const auto slash = spec.find_last_of('/');
+  const auto mark = spec.find_last_of(":@");
+  if (mark != std::string::npos && (slash == std::string::npos || mark > slash) && mark > 0) {
+    const std::string base = spec.substr(0, mark);
+    if (fs::exists(base, ec)) return base;
+  }
+  IMAPSIM_FAIL(spec, ": no such file or directory");
+}
+
+}  // namespace
+
+std::span<const ScenarioFormat> scenario_formats() { return kFormats; }
+
+std::string read_scenario_text(const fs::path& path) {
+  std::string bytes = read_bytes(path, std::string::npos);
+  if (io::is_gzip(bytes)) return io::gunzip(bytes, path.string());
+  return bytes;
+}
+
+std::vector<Scenario> load_scenarios(const std::string& spec, const LoadOptions& options) {
+  const fs::path path = resolve_spec(spec);
+  std::string head;
+  if (fs::is_regular_file(path)) {
+    head = read_bytes(path, kProbeBytes);
+    if (head.empty()) IMAPSIM_FAIL(spec, ": file is empty");
+  }
+  else if (!fs::is_directory(path)) IMAPSIM_FAIL(spec, ": neither a regular file nor a directory");
+  for (const auto& format : kFormats)
+    if (format.probe(path, head)) return format.load_all(spec, options);
+  IMAPSIM_FAIL(spec, ": not a known scene format (known: ", known_formats(), ")");
+}
+
+Scenario load_scenario(const fs::path& path, const LoadOptions& options) {
+  std::vector<Scenario> scenes = load_scenarios(path.string(), options);
+  if (scenes.size() != 1)
+    IMAPSIM_FAIL(path.string(), ": holds ", scenes.size(), " scenes; name one with a selector (FILE:INDEX)");
+  return std::move(scenes.front());
+}
+
+}  // namespace imapsim
