@@ -7,7 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "agents/controller.h"
+include "agents/controller.h"
+#include "agents/registry.h"
 #include "env/env.h"
 
 namespace imapsim::apps {

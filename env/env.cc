@@ -7,6 +7,7 @@
 #include "env/collision/collision_checker.h"
 #include "env/core/error.h"
 #include "env/io/scenario_loader.h"
+#include "env/sensors/range_sensor.h"
 #include "env/step.h"
 
 namespace imapsim {
@@ -79,6 +80,12 @@ void Env::setup() {
 
   checker_ = std::make_unique<CollisionChecker>(s.road_graph);
   observer_ = std::make_unique<ObservationBuilder>(s, config_.observation);
+  if (config_.observation.lidar_rays > 0) {
+    RangeSensorConfig lidar;
+    lidar.num_rays = config_.observation.lidar_rays;
+    lidar.max_range_m = config_.observation.lidar_range_m;
+    lidar_ = std::make_unique<RangeSensor>(s.road_graph, lidar);
+  }
   observation_space_ = imapsim::observation_space(config_.observation);
   action_space_ = imapsim::action_space(config_.dynamics);
   rng_.seed(config_.seed);
@@ -124,9 +131,27 @@ bool Env::done() const { return history_.empty() || time_up_ || (!possible_agent
 
 void Env::observe(AgentId id, Observation& out) const {
   out.resize(observer_->config().size());
+  const int i = index_of_.at(id);
   thread_local std::vector<float> ranges;
-  ranges.assign(observer_->config().lidar_rays, static_cast<float>(observer_->config().lidar_range_m));
-  observer_->build(history_.back(), index_of_.at(id), ranges, out);
+  thread_local std::vector<double> ranges_m;
+  ranges.resize(observer_->config().lidar_rays);
+  if (lidar_) {
+    const AgentState& a = history_.back().agents[i];
+    ranges_m.resize(ranges.size());
+    lidar_->scan(a.position(), a.heading_rad(), i, ranges_m);
+    std::copy(ranges_m.begin(), ranges_m.end(), ranges.begin());
+  }
+  observer_->build(history_.back(), i, ranges, out);
+}
+
+void Env::update_lidar() {
+  if (!lidar_) return;
+  const EnvState& st = history_.back();
+  thread_local std::vector<OrientedBox> boxes;
+  boxes.resize(st.agents.size());
+  for (std::size_t i = 0; i < st.agents.size(); ++i)
+    if (st.present[i]) boxes[i] = agent_box(*scenario_, static_cast<int>(i), st.agents[i]);
+  lidar_->update(boxes, st.present);
 }
 
 double Env::ego_nearest_distance() const {
@@ -180,6 +205,7 @@ ResetResult Env::reset(std::optional<std::uint64_t> seed, const ResetOptions& op
   history_.reserve(end_step_ - start + 1);
   history_.push_back(std::move(st));
   ego_nearest_m_.assign(1, ego_nearest_distance());
+  update_lidar();
   paths_.clear();
   path_progress_.assign(n, 0.0);
   paths_.reserve(n);
@@ -240,6 +266,7 @@ StepResult Env::step(const AgentMap<Action>& actions) {
   detect_collisions(s, *checker_, next);
   history_.push_back(std::move(next));
   ego_nearest_m_.push_back(ego_nearest_distance());
+  update_lidar();
   const EnvState& st = history_.back();
   time_up_ = st.step >= end_step_;
   const bool log_end = time_up_ && end_step_ == s.num_steps - 1 && end_step_ < history_.front().step + config_.episode_steps;

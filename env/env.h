@@ -31,6 +31,7 @@
 namespace imapsim {
 
 class CollisionChecker;
+class RangeSensor;
 
 using AgentId = std::int64_t;
 template <typename T>
@@ -114,11 +115,13 @@ class Env {
   std::vector<AgentId> simulated_at(int step) const;
   void observe(AgentId id, Observation& out) const;
   double ego_nearest_distance() const;
+  void update_lidar();
 
   EnvConfig config_;
   std::shared_ptr<const Scenario> scenario_;
   std::unique_ptr<CollisionChecker> checker_;
   std::unique_ptr<ObservationBuilder> observer_;
+  std::unique_ptr<RangeSensor> lidar_;  // only when observation.lidar_rays > 0
   BoxSpace observation_space_, action_space_;
   std::vector<ControllerSpec> assignment_;
   std::vector<std::uint8_t> replayed_;

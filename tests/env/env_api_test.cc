@@ -241,3 +241,28 @@ TEST(EnvApi, EveryShippedScenarioFollowsTheParallelApi) {
 
 }  // namespace
 }  // namespace imapsim
+
+namespace imapsim {
+namespace {
+
+TEST(EnvApi, LidarRangesEndTheObservation) {
+  EnvConfig c;
+  c.agents.ego.name = "any";
+  c.observation.lidar_rays = 4;  // ahead, left, behind, right
+  c.observation.lidar_range_m = 30.0;
+  c.observation.max_agents = 0;
+  c.observation.max_road_points = 0;
+  // Ego at the origin on lane y=0 of a two-lane road: edges at y=-1.85 and y=5.55; a car 12 m ahead.
+  std::vector<Track> tracks{testing::straight_track(1, 0, 0, 0.0), testing::straight_track(2, 12, 0, 0.0)};
+  Env env(c, testing::scenario_with(tracks));
+  const auto obs = env.reset(0).observations.at(1);
+  ASSERT_EQ(obs.size(), static_cast<std::size_t>(kSelfFeatures + 4));
+  const float* r = obs.data() + kSelfFeatures;
+  EXPECT_NEAR(r[0], 12.0 - 2.4, 1e-3);  // the other car's rear
+  EXPECT_NEAR(r[1], 5.55, 1e-3);        // left road edge
+  EXPECT_NEAR(r[2], 30.0, 1e-3);        // nothing behind within range
+  EXPECT_NEAR(r[3], 1.85, 1e-3);        // right road edge
+}
+
+}  // namespace
+}  // namespace imapsim
