@@ -7,7 +7,7 @@ imapsim_library(imapsim_app_support
   PUBLIC_DEPS imapsim_env imapsim_agents
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
-foreach(cmd cmd_run.cc cmd_validate.cc)
+foreach(cmd cmd_run.cc cmd_validate.cc cmd_render.cc)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${cmd})
     list(APPEND IMAPSIM_APP_SOURCES ${cmd})
   endif()
@@ -15,4 +15,6 @@ endforeach()
 add_executable(imapsim ${IMAPSIM_APP_SOURCES})
 target_include_directories(imapsim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11::CLI11)
+# imapsim render: the OSMesa renderer and the scene loader.
+target_link_libraries(imapsim PRIVATE imapsim_render imapsim_io)
 imapsim_target_defaults(imapsim)

@@ -12,5 +12,6 @@ using Handler = std::function<int()>;
 // Adds the subcommand's options to `sub` and returns the function that runs it.
 Handler register_validate(CLI::App& sub);
 Handler register_run(CLI::App& sub);
+Handler register_render(CLI::App& sub);
 
 }  // namespace imapsim::apps

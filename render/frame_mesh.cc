@@ -280,7 +280,11 @@ void build_frame_mesh(const SceneDrawing& scene, const RenderOptions& o, FrameMe
     for (const TrajectoryOverlay& t : scene.overlays) {
       if (t.kind != kind || t.points_m.size() < 2) continue;
       to_px(t.points_m);
-      const Rgb col = kind == OverlayKind::kPrediction ? colour_of_track(t.track_id, st.colour) : st.colour;
+      // Predictions and logged futures take their agent's colour (darkened for the log) so
+      // that they read as that agent's and never as road markings.
+      Rgb col = st.colour;
+      if (kind == OverlayKind::kPrediction) col = colour_of_track(t.track_id, st.colour);
+      if (kind == OverlayKind::kGroundTruth) col = mix(colour_of_track(t.track_id, st.colour), Rgb{0, 0, 0}, 0.25);
       if (st.dashed) out.dashed(px, st.width_px * u, rgba(col, st.alpha), 7 * u, 5 * u);
       else out.polyline(px, st.width_px * u, rgba(col, st.alpha));
       if (kind == OverlayKind::kEgoPlan || kind == OverlayKind::kPrediction) {
