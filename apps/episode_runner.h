@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-include "agents/controller.h"
+#include "agents/controller.h"
 #include "agents/registry.h"
 #include "env/env.h"
 
