@@ -11,8 +11,12 @@
 //   colliding only when the deepest contact point penetrates by more than kTouchToleranceM.
 // - Distances use the GST_INDEP solver: the default libccd one is wrong for some box-box
 //   offsets in FCL 0.7 (FCL issue 508). Signed distances use its GJK/EPA.
-// - A moved object needs computeAABB() and the manager's update(), or overlaps are missed;
+// - A moved object needs a fresh AABB and the manager's update(), or overlaps are missed;
 //   collide() does not clear its result object, so every narrow-phase call clears it first.
+// - CollisionObject::computeAABB() of a rotated object is the cube around the bounding sphere
+//   of its local AABB, z included: a 5 m car with our z-extent gets an 11 m cube and a 0.5 m
+//   edge segment a 10 m one, which ruins broad-phase pruning (4x slower at 36 agents). We set
+//   the tight AABB of the rotated box ourselves (TightObject::set_box_aabb).
 // - Road edges are one thin box per segment in a static DynamicAABBTree manager. Thin boxes
 //   rather than a BVHModel of vertical triangles because box-box goes through FCL's exact
 //   SAT routine (fast, no iteration, no tolerance of its own), the agent-edge test then uses
@@ -26,6 +30,7 @@
 #include <limits>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree_array.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
@@ -40,9 +45,30 @@ namespace {
 // 3-D AABBs and GJK well conditioned.
 constexpr double kZExtentM = 10.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kAabbMarginM = 1e-6;
+using BroadPhase = fcl::DynamicAABBTreeCollisionManagerd;
+// Road-edge segments per static broad-phase leaf. WOMD samples edges every 0.5 m, so one
+// leaf spans about 4 m: about the size of a car, and 8x fewer leaves for FCL's tree to walk.
+constexpr int kSegmentsPerChunk = 8;
 // Pruning bound handed to FCL's distance traversal once a pair overlaps: AABB distances of
 // 0 stay below it, so every AABB-overlapping candidate (which may penetrate deeper) is visited.
 constexpr double kOverlapPruneBound = 1e-12;
+
+// A collision object whose world AABB we compute (see the note on computeAABB above).
+class TightObject : public fcl::CollisionObjectd {
+ public:
+  using fcl::CollisionObjectd::CollisionObjectd;
+  // Sets the transform and the exact AABB of the z-rotated box (half sizes hx, hy, hz).
+  void set_box_pose(const fcl::Transform3d& tf, double hx, double hy, double hz) {
+    setTransform(tf);
+    const double c = std::abs(tf.linear()(0, 0)), s = std::abs(tf.linear()(1, 0));
+    // The margin only guards against rounding: the narrow phase decides, never the AABB.
+    const double ex = hx * c + hy * s + kAabbMarginM, ey = hx * s + hy * c + kAabbMarginM;
+    const fcl::Vector3d p = tf.translation();
+    aabb.min_ << p.x() - ex, p.y() - ey, -hz - kAabbMarginM;
+    aabb.max_ << p.x() + ex, p.y() + ey, hz + kAabbMarginM;
+  }
+};
 
 fcl::Transform3d box_transform(const OrientedBox& box) {
   // Normalise defensively: FCL needs an orthonormal rotation, and the pair the dynamics
@@ -121,34 +147,58 @@ int tag_of(const fcl::CollisionObjectd* o) {
   return static_cast<int>(reinterpret_cast<std::intptr_t>(o->getUserData()));
 }
 
-// Cheap exact prune before FCL's narrow phase: boxes whose bounding circles are apart cannot
-// touch. The AABB tree already pruned by AABB; this removes most remaining diagonal cases.
-struct Circle {
-  double x = 0, y = 0, r = 0;
+// Conservative filter in front of FCL's narrow phase. A call to fcl::collide costs about a
+// microsecond (dispatch, traversal node, solver, a heap-allocated contact vector), and the AABB
+// trees still hand over many pairs that are clearly apart (a parked car beside the curb overlaps
+// the AABBs of a dozen edge segments). So each candidate pair is first checked on the four
+// in-plane separating axes; a pair separated on one of them by more than the AABB margin can
+// neither collide nor touch, and is dropped. Every pair that is not dropped goes to FCL, which
+// alone decides collisions: the filter only removes work, never adds a result.
+struct Footprint {
+  double cx = 0, cy = 0;  // centre
+  double ux = 1, uy = 0;  // unit heading
+  double hl = 0, hw = 0;  // half length, half width
 };
-bool circles_apart(const Circle& a, const Circle& b) {
-  const double dx = a.x - b.x, dy = a.y - b.y, rr = a.r + b.r;
-  return dx * dx + dy * dy > rr * rr;
+
+Footprint footprint_of(const OrientedBox& box) {
+  const double norm = std::hypot(box.cos_heading, box.sin_heading);
+  return {box.center_m.x, box.center_m.y, box.cos_heading / norm, box.sin_heading / norm,
+          0.5 * box.length_m, 0.5 * box.width_m};
 }
-Circle circle_of(const OrientedBox& box) {
-  return {box.center_m.x, box.center_m.y, 0.5 * std::hypot(box.length_m, box.width_m)};
+
+// Radius of footprint f projected on the unit axis (ax, ay).
+double projected_radius(const Footprint& f, double ax, double ay) {
+  return f.hl * std::abs(f.ux * ax + f.uy * ay) + f.hw * std::abs(f.ux * ay - f.uy * ax);
+}
+
+bool separated_on(const Footprint& a, const Footprint& b, double ax, double ay) {
+  const double gap = std::abs((b.cx - a.cx) * ax + (b.cy - a.cy) * ay);
+  return gap > projected_radius(a, ax, ay) + projected_radius(b, ax, ay) + kAabbMarginM;
+}
+
+bool clearly_apart(const Footprint& a, const Footprint& b) {
+  return separated_on(a, b, a.ux, a.uy) || separated_on(a, b, -a.uy, a.ux) ||
+         separated_on(a, b, b.ux, b.uy) || separated_on(a, b, -b.uy, b.ux);
 }
 
 }  // namespace
 
 struct CollisionChecker::Impl {
-  // Static road-edge segments.
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> edge_objects;
-  std::vector<Circle> edge_circles;
-  fcl::DynamicAABBTreeCollisionManagerd edge_manager;
+  // Static road-edge segments (not registered anywhere: narrow phase only) and the chunks of
+  // up to kSegmentsPerChunk consecutive segments whose AABBs the static manager holds.
+  std::vector<std::unique_ptr<TightObject>> edge_objects;
+  std::vector<Footprint> edge_footprints;
+  std::vector<std::unique_ptr<TightObject>> chunk_objects;
+  std::vector<std::pair<int, int>> chunk_segments;  // [first, last) into edge_objects
+  BroadPhase edge_manager;
 
   // Agents: one object per agent index; only present ones are registered in agent_manager.
-  std::vector<std::unique_ptr<fcl::CollisionObjectd>> agent_objects;
+  std::vector<std::unique_ptr<TightObject>> agent_objects;
   std::vector<std::shared_ptr<fcl::Boxd>> agent_shapes;
-  std::vector<Circle> agent_circles;
+  std::vector<Footprint> agent_footprints;
   std::vector<std::uint8_t> present;
   std::vector<std::uint8_t> registered;  // presence mask the manager was built from
-  fcl::DynamicAABBTreeCollisionManagerd agent_manager;
+  BroadPhase agent_manager;
 
   mutable NarrowPhase narrow;
 
@@ -161,32 +211,55 @@ struct CollisionChecker::Impl {
 };
 
 CollisionChecker::CollisionChecker(const RoadGraph& roads) : impl_(std::make_unique<Impl>()) {
-  std::vector<fcl::CollisionObjectd*> raw;
+  Impl& m = *impl_;
   for (int index : roads.of_type(RoadType::kRoadEdge)) {
     const auto& points = roads.polylines()[index].points_m;
+    int chunk_first = static_cast<int>(m.edge_objects.size());
     for (std::size_t k = 0; k + 1 < points.size(); ++k) {
       const Vec2 a = points[k], b = points[k + 1];
       const Vec2 d = b - a;
       const double length = d.norm();
-      if (!(length > 1e-9)) continue;  // repeated points carry no edge
-      OrientedBox box;
-      box.center_m = 0.5 * (a + b);
-      box.cos_heading = d.x / length;
-      box.sin_heading = d.y / length;
-      box.length_m = length;
-      box.width_m = kRoadEdgeThicknessM;
-      check_box(box, "road-edge segment of polyline", index);
-      auto object = std::make_unique<fcl::CollisionObjectd>(
-          std::make_shared<fcl::Boxd>(length, kRoadEdgeThicknessM, kZExtentM), box_transform(box));
-      object->computeAABB();
-      object->setUserData(tag_edge(static_cast<int>(impl_->edge_objects.size())));
-      impl_->edge_circles.push_back(circle_of(box));
-      raw.push_back(object.get());
-      impl_->edge_objects.push_back(std::move(object));
+      if (length > 1e-9) {  // repeated points carry no edge
+        OrientedBox box;
+        box.center_m = 0.5 * (a + b);
+        box.cos_heading = d.x / length;
+        box.sin_heading = d.y / length;
+        box.length_m = length;
+        box.width_m = kRoadEdgeThicknessM;
+        check_box(box, "road-edge segment of polyline", index);
+        auto object = std::make_unique<TightObject>(
+            std::make_shared<fcl::Boxd>(length, kRoadEdgeThicknessM, kZExtentM));
+        object->set_box_pose(box_transform(box), 0.5 * length, 0.5 * kRoadEdgeThicknessM, 0.5 * kZExtentM);
+        m.edge_footprints.push_back(footprint_of(box));
+        m.edge_objects.push_back(std::move(object));
+      }
+      const int count = static_cast<int>(m.edge_objects.size());
+      const bool last = k + 2 >= points.size();
+      if (count > chunk_first && (count - chunk_first == kSegmentsPerChunk || last)) {
+        m.chunk_segments.emplace_back(chunk_first, count);
+        chunk_first = count;
+      }
     }
   }
-  impl_->edge_manager.registerObjects(raw);
-  impl_->edge_manager.setup();
+  // A chunk's object is an axis-aligned box over its segments' AABBs: only the broad phase
+  // sees it, the narrow phase always runs on the segments.
+  std::vector<fcl::CollisionObjectd*> raw;
+  for (std::size_t c = 0; c < m.chunk_segments.size(); ++c) {
+    fcl::AABBd bounds = m.edge_objects[m.chunk_segments[c].first]->getAABB();
+    for (int e = m.chunk_segments[c].first + 1; e < m.chunk_segments[c].second; ++e)
+      bounds += m.edge_objects[e]->getAABB();
+    const fcl::Vector3d half = 0.5 * (bounds.max_ - bounds.min_), centre = bounds.center();
+    auto object = std::make_unique<TightObject>(
+        std::make_shared<fcl::Boxd>(2.0 * half.x(), 2.0 * half.y(), 2.0 * half.z()));
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = centre;
+    object->set_box_pose(tf, half.x(), half.y(), half.z());
+    object->setUserData(tag_edge(static_cast<int>(c)));
+    raw.push_back(object.get());
+    m.chunk_objects.push_back(std::move(object));
+  }
+  m.edge_manager.registerObjects(raw);
+  m.edge_manager.setup();
 }
 
 CollisionChecker::~CollisionChecker() = default;
@@ -205,12 +278,12 @@ void CollisionChecker::update(std::span<const OrientedBox> boxes, std::span<cons
   const std::size_t n = boxes.size();
   while (m.agent_objects.size() < n) {
     auto shape = std::make_shared<fcl::Boxd>(1.0, 1.0, kZExtentM);
-    auto object = std::make_unique<fcl::CollisionObjectd>(shape);
+    auto object = std::make_unique<TightObject>(shape);
     object->setUserData(tag_agent(static_cast<int>(m.agent_objects.size())));
     m.agent_shapes.push_back(std::move(shape));
     m.agent_objects.push_back(std::move(object));
   }
-  m.agent_circles.resize(n);
+  m.agent_footprints.resize(n);
   m.present.assign(present.begin(), present.end());
 
   for (std::size_t i = 0; i < n; ++i) {
@@ -222,9 +295,10 @@ void CollisionChecker::update(std::span<const OrientedBox> boxes, std::span<cons
       shape.side << box.length_m, box.width_m, kZExtentM;
       shape.computeLocalAABB();
     }
-    m.agent_objects[i]->setTransform(box_transform(box));
-    m.agent_objects[i]->computeAABB();  // without it the manager keeps the old AABB
-    m.agent_circles[i] = circle_of(box);
+    // A fresh AABB for every moved box: without it the manager keeps the old one.
+    m.agent_objects[i]->set_box_pose(box_transform(box), 0.5 * box.length_m, 0.5 * box.width_m,
+                                     0.5 * kZExtentM);
+    m.agent_footprints[i] = footprint_of(box);
   }
 
   // Re-register only when the set of present agents changes; otherwise refit the tree.
@@ -244,7 +318,7 @@ void CollisionChecker::update(std::span<const OrientedBox> boxes, std::span<cons
 namespace {
 
 struct PairsData {
-  const std::vector<Circle>* agent_circles;
+  const std::vector<Footprint>* agent_footprints;
   NarrowPhase* narrow;
   std::vector<std::pair<int, int>>* pairs;
 };
@@ -253,27 +327,75 @@ bool pairs_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* 
   auto& data = *static_cast<PairsData*>(cdata);
   int i = tag_of(o1), j = tag_of(o2);
   if (i == j) return false;
-  if (circles_apart((*data.agent_circles)[i], (*data.agent_circles)[j])) return false;
+  if (clearly_apart((*data.agent_footprints)[i], (*data.agent_footprints)[j])) return false;
   if (data.narrow->penetrate(*o1, *o2)) data.pairs->emplace_back(std::min(i, j), std::max(i, j));
   return false;  // keep going: we want every pair
 }
 
+// The static geometry as the edge callbacks see it.
+struct EdgeView {
+  const std::vector<std::unique_ptr<TightObject>>* segments;
+  const std::vector<Footprint>* footprints;
+  const std::vector<std::pair<int, int>>* chunks;
+};
+
+// (agent, chunk) from a callback's pair, whichever order FCL hands them over in.
+std::pair<int, int> agent_and_chunk(const fcl::CollisionObjectd* o1, const fcl::CollisionObjectd* o2) {
+  int a = tag_of(o1), c = tag_of(o2);
+  if (a < 0) std::swap(a, c);
+  return {a, -c - 1};
+}
+
 struct OffroadData {
-  const std::vector<Circle>* agent_circles;
-  const std::vector<Circle>* edge_circles;
+  const std::vector<std::unique_ptr<TightObject>>* agents;
+  const std::vector<Footprint>* agent_footprints;
+  EdgeView edges;
   NarrowPhase* narrow;
   std::span<std::uint8_t> out;
 };
 
 bool offroad_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) {
   auto& data = *static_cast<OffroadData*>(cdata);
-  int a = tag_of(o1), e = tag_of(o2);
-  if (a < 0) std::swap(a, e);
-  e = -e - 1;
-  if (data.out[a]) return false;  // already known to be offroad
-  if (circles_apart((*data.agent_circles)[a], (*data.edge_circles)[e])) return false;
-  if (data.narrow->penetrate(*o1, *o2)) data.out[a] = 1;
+  const auto [a, c] = agent_and_chunk(o1, o2);
+  const Footprint& agent = (*data.agent_footprints)[a];
+  const auto [first, last] = (*data.edges.chunks)[c];
+  for (int e = first; e < last && !data.out[a]; ++e) {
+    if (clearly_apart(agent, (*data.edges.footprints)[e])) continue;
+    if (data.narrow->penetrate(*(*data.agents)[a], *(*data.edges.segments)[e])) data.out[a] = 1;
+  }
   return false;
+}
+
+// Lower bound on the distance between two footprints: the largest gap on the four axes.
+double distance_lower_bound(const Footprint& a, const Footprint& b) {
+  double bound = 0.0;
+  const double axes[4][2] = {{a.ux, a.uy}, {-a.uy, a.ux}, {b.ux, b.uy}, {-b.uy, b.ux}};
+  for (const auto& axis : axes) {
+    const double gap = std::abs((b.cx - a.cx) * axis[0] + (b.cy - a.cy) * axis[1]) -
+                       projected_radius(a, axis[0], axis[1]) - projected_radius(b, axis[0], axis[1]);
+    bound = std::max(bound, gap);
+  }
+  return bound;
+}
+
+struct EdgeDistanceData {
+  NarrowPhase* narrow;
+  const TightObject* query;
+  Footprint query_footprint;
+  EdgeView edges;
+  double best;
+};
+
+bool edge_distance_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata, double& dist) {
+  auto& data = *static_cast<EdgeDistanceData*>(cdata);
+  const int c = -std::min(tag_of(o1), tag_of(o2)) - 1;
+  const auto [first, last] = (*data.edges.chunks)[c];
+  for (int e = first; e < last; ++e) {
+    if (distance_lower_bound(data.query_footprint, (*data.edges.footprints)[e]) >= data.best) continue;
+    data.best = std::min(data.best, data.narrow->distance(*data.query, *(*data.edges.segments)[e], false));
+  }
+  dist = std::max(data.best, kOverlapPruneBound);
+  return data.best <= 0.0;  // crossing: nothing can be nearer
 }
 
 struct NearestData {
@@ -298,7 +420,7 @@ bool nearest_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void
 
 std::vector<std::pair<int, int>> CollisionChecker::overlapping_pairs() const {
   std::vector<std::pair<int, int>> pairs;
-  PairsData data{&impl_->agent_circles, &impl_->narrow, &pairs};
+  PairsData data{&impl_->agent_footprints, &impl_->narrow, &pairs};
   impl_->agent_manager.collide(&data, pairs_callback);
   std::sort(pairs.begin(), pairs.end());
   return pairs;
@@ -316,7 +438,9 @@ void CollisionChecker::offroad(std::span<std::uint8_t> out) const {
                 out.size(), " slots for ", impl_->present.size(), " agents");
   std::fill(out.begin(), out.end(), std::uint8_t{0});
   if (impl_->edge_objects.empty()) return;
-  OffroadData data{&impl_->agent_circles, &impl_->edge_circles, &impl_->narrow, out};
+  OffroadData data{&impl_->agent_objects, &impl_->agent_footprints,
+                   {&impl_->edge_objects, &impl_->edge_footprints, &impl_->chunk_segments},
+                   &impl_->narrow, out};
   impl_->agent_manager.collide(&impl_->edge_manager, &data, offroad_callback);
 }
 
@@ -342,10 +466,11 @@ void CollisionChecker::nearest_agent_distance(std::span<double> out) const {
 
 double CollisionChecker::road_edge_distance(int agent) const {
   const Impl& m = *impl_;
-  const auto& object = m.agent(agent, "CollisionChecker::road_edge_distance");
+  m.agent(agent, "CollisionChecker::road_edge_distance");  // checks the index
   if (m.edge_objects.empty()) return kInf;
-  NearestData data{&m.narrow, &object, /*signed_distance=*/false, kInf};
-  m.edge_manager.distance(const_cast<fcl::CollisionObjectd*>(&object), &data, nearest_callback);
+  EdgeDistanceData data{&m.narrow, m.agent_objects[agent].get(), m.agent_footprints[agent],
+                        {&m.edge_objects, &m.edge_footprints, &m.chunk_segments}, kInf};
+  m.edge_manager.distance(m.agent_objects[agent].get(), &data, edge_distance_callback);
   if (data.best <= 0.0) return 0.0;
   // Distances are to the thin rectangle's surface; adding half its thickness makes them
   // exact beside a segment (off the polyline's ends they err by at most that half).
