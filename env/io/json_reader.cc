@@ -65,12 +65,14 @@ std::string JsonReader::path() const {
   std::string out;
   for (const Frame& f : stack_) {
     if (f.is_array) {
-      if (f.index >= 0) out += "[" + std::to_string(f.index) + "]";
+      if (f.index >= 0) out.append("[").append(std::to_string(f.index)).append("]");
     } else if (!f.first) {
-      if (is_identifier(f.key))
-        out += (out.empty() ? "" : ".") + f.key;
-      else
-        out += "[\"" + f.key + "\"]";
+      if (is_identifier(f.key)) {
+        if (!out.empty()) out += '.';
+        out += f.key;
+      } else {
+        out.append("[\"").append(f.key).append("\"]");
+      }
     }
   }
   return out.empty() ? "(root)" : out;

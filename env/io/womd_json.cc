@@ -145,7 +145,7 @@ bool plausible(Vec2 v, double bound) {
 // Checks one finished object and turns it into a Track. `num_steps` is the first object's
 // length (-1 while checking the first object itself).
 Track finish_object(RawObject o, int index, int num_steps, const std::string& source, const LoadOptions& options) {
-  const std::string path = "objects[" + std::to_string(index) + "]";
+  const std::string path = detail::concat("objects[", index, "]");
   static constexpr std::pair<ObjectKey, const char*> kRequired[] = {
       {kPosition, "position"}, {kVelocity, "velocity"}, {kHeading, "heading"}, {kValid, "valid"},
       {kWidth, "width"},       {kLength, "length"},     {kType, "type"}};
@@ -174,18 +174,18 @@ Track finish_object(RawObject o, int index, int num_steps, const std::string& so
       continue;
     }
     any_valid = true;
-    const std::string at = "[" + std::to_string(s) + "]";
+    auto at = [s] { return detail::concat("[", s, "]"); };
     if (!plausible(t.position_m[s], kMaxAbsCoordinateM))
-      fail_at(source, path + ".position" + at,
+      fail_at(source, path + ".position" + at(),
               detail::concat("(", show(t.position_m[s].x), ", ", show(t.position_m[s].y),
                              ") at a valid step is not finite or beyond ", kMaxAbsCoordinateM, " m"));
     if (!plausible(t.velocity_mps[s], kMaxAbsVelocityMps))
-      fail_at(source, path + ".velocity" + at,
+      fail_at(source, path + ".velocity" + at(),
               detail::concat("(", show(t.velocity_mps[s].x), ", ", show(t.velocity_mps[s].y),
                              ") at a valid step is not finite or beyond ", kMaxAbsVelocityMps, " m/s"));
     const double h = t.heading_rad[s] * heading_scale;
     if (!std::isfinite(h) || std::abs(h) > kMaxAbsHeadingRad)
-      fail_at(source, path + ".heading" + at,
+      fail_at(source, path + ".heading" + at(),
               detail::concat(show(t.heading_rad[s]), " at a valid step is not finite or beyond ",
                              kMaxAbsHeadingRad, " rad"));
     t.heading_rad[s] = h;
@@ -237,13 +237,13 @@ Polyline read_road(JsonReader& r, int index, const std::string& source) {
       r.skip_value();
     }
   }
-  const std::string path = "roads[" + std::to_string(index) + "]";
+  const std::string path = detail::concat("roads[", index, "]");
   if (!(seen & 1u)) fail_at(source, path, "missing field 'geometry'");
   if (!(seen & 2u)) fail_at(source, path, "missing field 'type'");
   if (!(seen & 4u)) p.id = index;
   for (std::size_t i = 0; i < p.points_m.size(); ++i)
     if (!plausible(p.points_m[i], kMaxAbsCoordinateM))
-      fail_at(source, path + ".geometry[" + std::to_string(i) + "]",
+      fail_at(source, path + detail::concat(".geometry[", i, "]"),
               detail::concat("(", show(p.points_m[i].x), ", ", show(p.points_m[i].y),
                              ") is not finite or beyond ", kMaxAbsCoordinateM, " m"));
   return p;
@@ -320,10 +320,10 @@ TrafficLight finish_light(const RawLight& l, int num_steps, int current_step, co
   for (std::size_t k = 0; k < n; ++k) {
     const std::int64_t t = l.time_index[k];
     if (t < 0 || t >= num_steps)
-      fail_at(source, path + ".time_index[" + std::to_string(k) + "]",
+      fail_at(source, path + detail::concat(".time_index[", k, "]"),
               detail::concat(t, " is outside the scene's steps [0, ", num_steps, ")"));
     if (!plausible({l.x[k], l.y[k]}, kMaxAbsCoordinateM))
-      fail_at(source, path + ".x[" + std::to_string(k) + "]",
+      fail_at(source, path + detail::concat(".x[", k, "]"),
               detail::concat("stop point (", show(l.x[k]), ", ", show(l.y[k]), ") is not finite or beyond ",
                              kMaxAbsCoordinateM, " m"));
     light.state[static_cast<std::size_t>(t)] = l.states[k];
@@ -461,13 +461,13 @@ Scenario parse_womd_json(std::string_view text, const std::string& source, const
   for (int i = 0; i < static_cast<int>(s.tracks.size()); ++i) {
     const auto [it, fresh] = by_id.emplace(s.tracks[i].id, i);
     if (!fresh)
-      fail_at(source, "objects[" + std::to_string(i) + "].id",
+      fail_at(source, detail::concat("objects[", i, "].id"),
               detail::concat(s.tracks[i].id, " duplicates objects[", it->second, "].id"));
   }
   for (std::size_t k = 0; k < s.metadata.tracks_to_predict.size(); ++k) {
     const int i = s.metadata.tracks_to_predict[k];
     if (i < 0 || i >= static_cast<int>(s.tracks.size()))
-      fail_at(source, "metadata.tracks_to_predict[" + std::to_string(k) + "]",
+      fail_at(source, detail::concat("metadata.tracks_to_predict[", k, "]"),
               detail::concat("track_index ", i, " is outside objects[0..", s.tracks.size(), ")"));
   }
 

@@ -96,8 +96,15 @@ struct Dataset {
   }
 };
 
-double finite_or_fail(double v, const std::string& where) {
-  if (!std::isfinite(v)) IMAPSIM_FAIL(where, " is not finite (", v, ")");
+// Reads element k of a numeric field, failing on a non-finite value. The message is built only
+// on failure: this runs for every field of every agent record.
+double finite(const ZarrArray& array, const unsigned char* rec, std::int64_t index,
+              const ZarrField& field, std::size_t k = 0) {
+  const double v = ZarrArray::number(rec, field, k);
+  if (!std::isfinite(v))
+    IMAPSIM_FAIL(array.dir().string(), " record ", index, " ", field.name,
+                 field.count() > 1 ? "[" + std::to_string(k) + "]" : std::string(), " is not finite (",
+                 v, ")");
   return v;
 }
 
@@ -148,21 +155,19 @@ Scenario load_scene(Dataset& d, std::int64_t scene_index, const LyftZarrOptions&
   std::int64_t prev_end = -1;
   for (int k = 0; k < n; ++k) {
     const std::int64_t f = f0 + k;
-    const std::string where = d.frames.dir().string() + " record " + std::to_string(f);
     const unsigned char* fr = d.frames.record(f);
     stamps[k] = ZarrArray::integer(fr, d.timestamp);
     const std::int64_t a0 = ZarrArray::integer(fr, d.agent_interval, 0);
     const std::int64_t a1 = ZarrArray::integer(fr, d.agent_interval, 1);
     if (a0 < 0 || a1 < a0 || a1 > d.agents.size() || (prev_end >= 0 && a0 < prev_end))
-      IMAPSIM_FAIL(where, ": agent_index_interval [", a0, ", ", a1, ") is outside the ",
+      IMAPSIM_FAIL(d.frames.dir().string(), " record ", f, ": agent_index_interval [", a0, ", ", a1, ") is outside the ",
                    d.agents.size(), " agents or overlaps the previous frame's");
     prev_end = a1;
     ranges[k] = {a0, a1};
-    ego.track.position_m[k] = {finite_or_fail(ZarrArray::number(fr, d.ego_translation, 0), where + " ego_translation[0]"),
-                               finite_or_fail(ZarrArray::number(fr, d.ego_translation, 1), where + " ego_translation[1]")};
-    const double r00 = ZarrArray::number(fr, d.ego_rotation, 0);
-    const double r10 = ZarrArray::number(fr, d.ego_rotation, 3);
-    ego.track.heading_rad[k] = finite_or_fail(std::atan2(r10, r00), where + " ego_rotation yaw");
+    ego.track.position_m[k] = {finite(d.frames, fr, f, d.ego_translation, 0),
+                               finite(d.frames, fr, f, d.ego_translation, 1)};
+    ego.track.heading_rad[k] = std::atan2(finite(d.frames, fr, f, d.ego_rotation, 3),
+                                          finite(d.frames, fr, f, d.ego_rotation, 0));
   }
   for (int k = 1; k < n; ++k)
     if (stamps[k] <= stamps[k - 1])
@@ -185,7 +190,6 @@ Scenario load_scene(Dataset& d, std::int64_t scene_index, const LyftZarrOptions&
   const std::size_t num_labels = d.labels.size();
   for (int k = 0; k < n; ++k) {
     for (std::int64_t ai = ranges[k].first; ai < ranges[k].second; ++ai) {
-      const std::string where = d.agents.dir().string() + " record " + std::to_string(ai);
       const unsigned char* ar = d.agents.record(ai);
       const std::int64_t id = ZarrArray::integer(ar, d.track_id);
       auto [it, inserted] = by_id.try_emplace(id, others.size());
@@ -202,23 +206,21 @@ Scenario load_scene(Dataset& d, std::int64_t scene_index, const LyftZarrOptions&
       }
       const std::size_t ti = it->second;
       if (seen_at[ti] == k)
-        IMAPSIM_FAIL(where, ": track_id ", id, " appears twice in frame ", f0 + k);
+        IMAPSIM_FAIL(d.agents.dir().string(), " record ", ai, ": track_id ", id, " appears twice in frame ", f0 + k);
       seen_at[ti] = k;
       Track& t = others[ti].track;
       t.valid[k] = 1;
-      t.position_m[k] = {finite_or_fail(ZarrArray::number(ar, d.centroid, 0), where + " centroid[0]"),
-                         finite_or_fail(ZarrArray::number(ar, d.centroid, 1), where + " centroid[1]")};
-      t.heading_rad[k] = finite_or_fail(ZarrArray::number(ar, d.yaw), where + " yaw");
-      t.velocity_mps[k] = {finite_or_fail(ZarrArray::number(ar, d.velocity, 0), where + " velocity[0]"),
-                           finite_or_fail(ZarrArray::number(ar, d.velocity, 1), where + " velocity[1]")};
-      const double len = finite_or_fail(ZarrArray::number(ar, d.extent, 0), where + " extent[0]");
-      const double wid = finite_or_fail(ZarrArray::number(ar, d.extent, 1), where + " extent[1]");
-      if (len < 0 || wid < 0) IMAPSIM_FAIL(where, ": negative extent (", len, ", ", wid, ")");
+      t.position_m[k] = {finite(d.agents, ar, ai, d.centroid, 0), finite(d.agents, ar, ai, d.centroid, 1)};
+      t.heading_rad[k] = finite(d.agents, ar, ai, d.yaw);
+      t.velocity_mps[k] = {finite(d.agents, ar, ai, d.velocity, 0), finite(d.agents, ar, ai, d.velocity, 1)};
+      const double len = finite(d.agents, ar, ai, d.extent, 0);
+      const double wid = finite(d.agents, ar, ai, d.extent, 1);
+      if (len < 0 || wid < 0)
+        IMAPSIM_FAIL(d.agents.dir().string(), " record ", ai, ": negative extent (", len, ", ", wid, ")");
       others[ti].lengths.push_back(len);
       others[ti].widths.push_back(wid);
       for (std::size_t l = 0; l < num_labels; ++l)
-        others[ti].label_sums[l] += finite_or_fail(ZarrArray::number(ar, d.label_probabilities, l),
-                                                   where + " label_probabilities[" + std::to_string(l) + "]");
+        others[ti].label_sums[l] += finite(d.agents, ar, ai, d.label_probabilities, l);
       t.goal_m = t.position_m[k];
     }
   }

@@ -1,0 +1,45 @@
+// `imapsim validate FILE...`: loads each data file (any registered format, see
+// env/io/scenario_loader.h) and prints one summary line per scene. The first file that fails
+// to load stops the command: main.cc prints the loader's message and exits with 1.
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "apps/commands.h"
+#include "env/io/scenario_loader.h"
+#include "env/io/scenario_summary.h"
+
+namespace imapsim::apps {
+
+namespace {
+
+struct ValidateOptions {
+  std::vector<std::string> files;
+  bool degrees = false;
+};
+
+int validate(const ValidateOptions& o) {
+  LoadOptions load;
+  load.headings_in_degrees = o.degrees;
+  int scenes = 0;
+  for (const std::string& spec : o.files) {
+    for (const Scenario& s : load_scenarios(spec, load)) {
+      std::cout << spec << ": " << summarize_scenario(s) << std::endl;  // flushed: a later failure keeps it
+      ++scenes;
+    }
+  }
+  std::cout << "validate: " << o.files.size() << " file(s), " << scenes << " scene(s), all valid" << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+Handler register_validate(CLI::App& sub) {
+  auto o = std::make_shared<ValidateOptions>();
+  sub.add_option("files", o->files, "Data files (WOMD JSON or .json.gz; other formats as registered)")->required();
+  sub.add_flag("--degrees", o->degrees, "Headings in the files are degrees (older Nocturne exports); never guessed");
+  return [o] { return validate(*o); };
+}
+
+}  // namespace imapsim::apps
