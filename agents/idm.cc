@@ -16,9 +16,20 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDirectionSpanM = 2.0;  // WOMD points are ~0.5 m apart and jitter: smooth
 constexpr double kForkSlackM = 0.5;      // lane starts this close to the best count as a fork
 constexpr double kMinGapM = 0.1;         // keeps (s*/s)^2 finite when boxes touch
+constexpr int kChunkSegments = 8;        // leader search: path segments per bounding box
+constexpr double kCurvatureSpanM = 4.0;  // chord length of the curvature estimate
+constexpr double kCornerBrakeStart = 0.5;  // brake for a corner once it needs >= 0.5 b
+constexpr double kYawRateMargin = 0.9;   // corner speed keeps the yaw rate below 90% of its bound
+constexpr double kLaneChoicePredictS = 1.0;            // lane choice looks this far ahead
+constexpr double kLaneChoiceHeadingWeightMPerRad = 3.0;  // metres of distance per radian off
+constexpr double kMaxJoinBackM = 0.5;    // a successor may start this far behind a lane end
+constexpr double kMaxJoinLateralM = 1.0; // and this far to its side
+
+// |v| without std::hypot's overflow care (slow, and our coordinates are metres near the ego).
+double length(Vec2 v) { return std::sqrt(v.dot(v)); }
 
 Vec2 unit_or(Vec2 v, Vec2 fallback) {
-  const double n = v.norm();
+  const double n = length(v);
   return n > 1e-12 ? (1.0 / n) * v : fallback;
 }
 
@@ -60,9 +71,9 @@ struct IdmController::Path {
 
   int segments() const { return static_cast<int>(pts.size()) - 1; }
   void push(Vec2 p, int lane) {
-    if (!pts.empty() && (p - pts.back()).norm() < 1e-9) return;
+    if (!pts.empty() && length(p - pts.back()) < 1e-9) return;
     if (!pts.empty()) {
-      s.push_back(s.back() + (p - pts.back()).norm());
+      s.push_back(s.back() + length(p - pts.back()));
       seg_lane.push_back(lane);
     } else {
       s.push_back(0.0);
@@ -101,13 +112,15 @@ Projection project_segments(const std::vector<Vec2>& pts, const std::vector<doub
     const Vec2 a = pts[uk], d = pts[uk + 1] - a;
     const double len2 = d.dot(d);
     const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-    const double dist = (p - (a + u * d)).norm();
-    if (dist < best.distance_m) {
-      best.distance_m = dist;
+    const Vec2 e = p - (a + u * d);
+    const double dist2 = e.dot(e);
+    if (dist2 < best.distance_m) {  // squared until the end
+      best.distance_m = dist2;
       best.seg = k;
       best.s = s[uk] + u * (s[uk + 1] - s[uk]);
     }
   }
+  best.distance_m = std::sqrt(best.distance_m);
   return best;
 }
 }  // namespace
@@ -138,6 +151,7 @@ IdmConfig IdmConfig::from_params(const ControllerParams& p) {
   c.pursuit_time_s = p.get("pursuit_time_s", c.pursuit_time_s);
   c.pursuit_min_m = p.get("pursuit_min_m", c.pursuit_min_m);
   c.pursuit_max_m = p.get("pursuit_max_m", c.pursuit_max_m);
+  c.max_lateral_accel_mps2 = p.get("max_lateral_accel_mps2", c.max_lateral_accel_mps2);
 
   auto positive = [](const char* name, double v) {
     if (!(v > 0)) IMAPSIM_FAIL("idm parameter '", name, "' must be positive, got ", v);
@@ -158,6 +172,7 @@ IdmConfig IdmConfig::from_params(const ControllerParams& p) {
   non_negative("max_lane_join_m", c.max_lane_join_m);
   non_negative("pursuit_time_s", c.pursuit_time_s);
   positive("pursuit_min_m", c.pursuit_min_m);
+  positive("max_lateral_accel_mps2", c.max_lateral_accel_mps2);
   if (c.pursuit_max_m < c.pursuit_min_m)
     IMAPSIM_FAIL("idm parameter 'pursuit_max_m' (", c.pursuit_max_m,
                  ") must be >= 'pursuit_min_m' (", c.pursuit_min_m, ")");
@@ -212,10 +227,22 @@ void IdmController::init_agent(const WorldView& world, int agent) {
   const Vec2 p = st.position();
   const Vec2 heading = unit_or({st.cos_heading, st.sin_heading}, {1, 0});
 
-  // Nearest agreeing lane; the bounding boxes spare most projections.
+  // Yaw rate from the last two logged steps, to tell a lane that turns from one that goes on
+  // straight where they overlap (at an intersection entry both agree with the heading now).
+  const int t_now = world.now().step;
+  double yaw_rate = 0.0;
+  if (track.valid_at(t_now) && track.valid_at(t_now - 1) && sc.dt_s > 0)
+    yaw_rate = wrap_angle(track.heading_rad[static_cast<std::size_t>(t_now)] -
+                          track.heading_rad[static_cast<std::size_t>(t_now - 1)]) / sc.dt_s;
+  const double predicted_heading = std::atan2(heading.y, heading.x) + yaw_rate * kLaneChoicePredictS;
+  const Vec2 predicted_dir{std::cos(predicted_heading), std::sin(predicted_heading)};
+  const double ahead_m = std::max(kDirectionSpanM, std::max(0.0, st.speed_mps) * kLaneChoicePredictS);
+
+  // Best agreeing lane: distance plus a penalty for disagreeing with where the agent will head
+  // in kLaneChoicePredictS. The bounding boxes spare most projections.
   int best_lane = -1;
   PolylineHit best_hit;
-  best_hit.distance_m = kInf;
+  double best_score = kInf;
   if (track.type != AgentType::kPedestrian) {
     const double r = config_.lane_search_radius_m;
     for (int i : sc.road_graph.of_type(RoadType::kLane)) {
@@ -224,11 +251,22 @@ void IdmController::init_agent(const WorldView& world, int agent) {
           p.y > lane.hi.y + r)
         continue;
       const PolylineHit hit = sc.road_graph.project(i, p);
-      if (hit.distance_m > r || hit.distance_m >= best_hit.distance_m) continue;
+      if (hit.distance_m > r) continue;
       const auto& pts = sc.road_graph.polylines()[static_cast<std::size_t>(i)].points_m;
       if (angle_between(direction_at(pts, hit.segment), heading) >
           config_.lane_heading_tolerance_rad)
         continue;
+      // The lane's direction ahead_m further on (its end direction past its end).
+      int seg = hit.segment;
+      double along = (pts[static_cast<std::size_t>(seg) + 1] - hit.closest_m).norm();
+      while (along < ahead_m && seg + 2 < static_cast<int>(pts.size())) {
+        ++seg;
+        along += (pts[static_cast<std::size_t>(seg) + 1] - pts[static_cast<std::size_t>(seg)]).norm();
+      }
+      const Vec2 dir_ahead = along < ahead_m ? lane.end_dir : direction_at(pts, seg);
+      const double score = hit.distance_m + kLaneChoiceHeadingWeightMPerRad * angle_between(dir_ahead, predicted_dir);
+      if (score >= best_score) continue;
+      best_score = score;
       best_lane = i;
       best_hit = hit;
     }
@@ -264,6 +302,14 @@ int IdmController::successor(int lane_index) {
   LaneInfo& lane = lanes_[static_cast<std::size_t>(lane_index)];
   if (lane.successor != -2) return lane.successor;
   const auto& lanes = scenario_->road_graph.of_type(RoadType::kLane);
+  // A successor starts ahead of the lane end (not behind it: that would turn the agent
+  // round), at most kMaxJoinLateralM to its side (further is a neighbouring lane), heading the
+  // same way.
+  auto joins = [&](const LaneInfo& from, const LaneInfo& next) {
+    const Vec2 d = next.first - from.last;
+    return d.dot(from.end_dir) >= -kMaxJoinBackM && std::fabs(from.end_dir.cross(d)) <= kMaxJoinLateralM &&
+           angle_between(next.start_dir, from.end_dir) <= config_.lane_heading_tolerance_rad;
+  };
   // Pass 1: the closest agreeing start. Pass 2: among starts within kForkSlackM of it, the
   // straightest (ties: lowest index), so that a fork continues straight on.
   double closest = kInf;
@@ -271,9 +317,7 @@ int IdmController::successor(int lane_index) {
     const LaneInfo& next = lanes_[static_cast<std::size_t>(i)];
     if (i == lane_index || !next.usable) continue;
     const double d = (next.first - lane.last).norm();
-    if (d <= config_.max_lane_join_m && d < closest &&
-        angle_between(next.start_dir, lane.end_dir) <= config_.lane_heading_tolerance_rad)
-      closest = d;
+    if (d <= config_.max_lane_join_m && d < closest && joins(lane, next)) closest = d;
   }
   int best = -1;
   double best_angle = kInf;
@@ -283,8 +327,7 @@ int IdmController::successor(int lane_index) {
       if (i == lane_index || !next.usable) continue;
       const double d = (next.first - lane.last).norm();
       const double angle = angle_between(next.start_dir, lane.end_dir);
-      if (d <= closest + kForkSlackM && angle <= config_.lane_heading_tolerance_rad &&
-          angle < best_angle) {
+      if (d <= closest + kForkSlackM && joins(lane, next) && angle < best_angle) {
         best = i;
         best_angle = angle;
       }
@@ -322,6 +365,50 @@ void IdmController::extend(Path& path, double needed_s) {
   }
 }
 
+IdmController::CornerLimit IdmController::corner_limit(const Path& path, int seg, double s_self,
+                                                      double v, const DynamicsConfig& dyn) const {
+  // Corners within comfortable braking distance (plus the pursuit lookahead), measured from
+  // the heading change between chords of >= kCurvatureSpanM: finer chords would read the
+  // centimetre jitter of WOMD points as curvature.
+  const double b = config_.comfortable_decel_mps2;
+  const double horizon = s_self + v * v / (2.0 * b) + config_.pursuit_max_m + kCurvatureSpanM;
+  CornerLimit limit;
+  // Chords start one span behind the agent, so that the first corner measured is where it is.
+  const int first = path.segment_at(s_self - kCurvatureSpanM, seg);
+  Vec2 a_pt = path.pts[static_cast<std::size_t>(first)], prev_dir;
+  double a_s = path.s[static_cast<std::size_t>(first)], prev_len = 0.0;
+  bool have_prev = false;
+  for (int k = first + 1; k < static_cast<int>(path.pts.size()); ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    if (path.s[uk] > horizon) break;
+    const double len = path.s[uk] - a_s;
+    if (len < kCurvatureSpanM) continue;
+    const Vec2 dir = unit_or(path.pts[uk] - a_pt, {1, 0});
+    if (have_prev) {
+      const double kappa = angle_between(prev_dir, dir) / (0.5 * (prev_len + len));
+      if (kappa > 1e-9) {
+        const double v_corner = std::min(std::sqrt(config_.max_lateral_accel_mps2 / kappa),
+                                         kYawRateMargin * dyn.max_yaw_rate_radps / kappa);
+        // From the start of the first chord: the estimate peaks a chord into a bend.
+        const double d = std::max(0.0, a_s - prev_len - s_self);
+        // Cap: the speed from which braking at b reaches v_corner at the corner.
+        limit.speed_mps = std::min(limit.speed_mps, std::sqrt(v_corner * v_corner + 2.0 * b * d));
+        // Braking: the constant deceleration that reaches v_corner there, once it is worth it.
+        if (v > v_corner) {
+          const double need = (v * v - v_corner * v_corner) / (2.0 * std::max(d, kMinGapM));
+          if (need >= kCornerBrakeStart * b) limit.accel_mps2 = std::min(limit.accel_mps2, -need);
+        }
+      }
+    }
+    prev_dir = dir;
+    prev_len = len;
+    have_prev = true;
+    a_pt = path.pts[uk];
+    a_s = path.s[uk];
+  }
+  return limit;
+}
+
 Action IdmController::act_one(const WorldView& world, int agent, double max_half_diag_m) {
   const auto ua = static_cast<std::size_t>(agent);
   AgentData& data = agents_[ua];
@@ -333,6 +420,12 @@ Action IdmController::act_one(const WorldView& world, int agent, double max_half
   const double v = std::max(0.0, st.speed_mps);
   const double dt = world.dynamics.dt_s;
 
+  // Parked (in the log, hence in the simulation) and standing: nothing to decide.
+  if (data.desired_speed_mps < kParkedSpeedMps && v <= 0.0) {
+    data.leader = -1;
+    return Action{};
+  }
+
   // Where the agent is on its path: a local search around last step's segment.
   const double hint_s = path.s[static_cast<std::size_t>(path.hint)];
   const double reach = std::max(5.0, 3.0 * v * dt + 2.0);
@@ -343,18 +436,29 @@ Action IdmController::act_one(const WorldView& world, int agent, double max_half
   const double s_self = self.s;
   const double half_length = 0.5 * track.length_m, half_width = 0.5 * track.width_m;
 
-  // Leader: the closest present agent ahead inside the corridor.
+  // Leader: the closest present agent ahead inside the corridor. The path window is cut into
+  // chunks with inflated bounding boxes; a centre outside every box is too far from the path
+  // to matter, and one inside is projected only onto the chunks that contain it. This gives the
+  // same answer as projecting onto the whole window, at a fraction of the cost.
   const int first = self.seg;
   const int last = path.segment_at(s_self + config_.lookahead_m, first);
-  Vec2 lo = path.pts[static_cast<std::size_t>(first)], hi = lo;
-  for (int k = first + 1; k <= last + 1; ++k) {
-    const Vec2 q = path.pts[static_cast<std::size_t>(k)];
-    lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)};
-    hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
-  }
   const double inflate = std::max(config_.lane_half_width_m, half_width) + max_half_diag_m;
-  lo = {lo.x - inflate, lo.y - inflate};
-  hi = {hi.x + inflate, hi.y + inflate};
+  chunks_.clear();
+  Vec2 lo{kInf, kInf}, hi{-kInf, -kInf};
+  for (int k = first; k <= last; k += kChunkSegments) {
+    Chunk c{k, std::min(last, k + kChunkSegments - 1), path.pts[static_cast<std::size_t>(k)],
+            path.pts[static_cast<std::size_t>(k)]};
+    for (int m = k + 1; m <= c.last + 1; ++m) {
+      const Vec2 q = path.pts[static_cast<std::size_t>(m)];
+      c.lo = {std::min(c.lo.x, q.x), std::min(c.lo.y, q.y)};
+      c.hi = {std::max(c.hi.x, q.x), std::max(c.hi.y, q.y)};
+    }
+    c.lo = {c.lo.x - inflate, c.lo.y - inflate};
+    c.hi = {c.hi.x + inflate, c.hi.y + inflate};
+    lo = {std::min(lo.x, c.lo.x), std::min(lo.y, c.lo.y)};
+    hi = {std::max(hi.x, c.hi.x), std::max(hi.y, c.hi.y)};
+    chunks_.push_back(c);
+  }
 
   double best_gap = kInf, leader_speed = 0.0;
   int leader = -1;
@@ -363,7 +467,13 @@ Action IdmController::act_one(const WorldView& world, int agent, double max_half
     const AgentState& other = now.agents[j];
     const Vec2 q = other.position();
     if (q.x < lo.x || q.x > hi.x || q.y < lo.y || q.y > hi.y) continue;
-    const Projection hit = project_segments(path.pts, path.s, q, first, last);
+    Projection hit;
+    for (const Chunk& c : chunks_) {
+      if (q.x < c.lo.x || q.x > c.hi.x || q.y < c.lo.y || q.y > c.hi.y) continue;
+      const Projection h = project_segments(path.pts, path.s, q, c.first, c.last);
+      if (h.distance_m < hit.distance_m) hit = h;
+    }
+    if (!(hit.distance_m < kInf)) continue;
     if (!(hit.s > s_self) || hit.s - s_self > config_.lookahead_m) continue;
     const auto uk = static_cast<std::size_t>(hit.seg);
     const Vec2 dir = unit_or(path.pts[uk + 1] - path.pts[uk], {1, 0});
@@ -384,7 +494,12 @@ Action IdmController::act_one(const WorldView& world, int agent, double max_half
 
   // IDM longitudinal acceleration.
   const double a = config_.max_accel_mps2, b = config_.comfortable_decel_mps2;
-  const double v0 = data.desired_speed_mps;
+  double v0 = data.desired_speed_mps;
+  CornerLimit corner;
+  if (data.follows_lane && v0 >= kParkedSpeedMps) {
+    corner = corner_limit(path, self.seg, s_self, v, world.dynamics);
+    v0 = std::max(kParkedSpeedMps, std::min(v0, corner.speed_mps));
+  }
   double accel = v0 < kParkedSpeedMps ? -std::min(b, dt > 0 ? v / dt : b)
                                        : a * (1.0 - std::pow(v / v0, config_.exponent));
   if (leader >= 0) {
@@ -394,6 +509,7 @@ Action IdmController::act_one(const WorldView& world, int agent, double max_half
     const double ratio = s_star / std::max(best_gap, kMinGapM);
     accel -= a * ratio * ratio;
   }
+  accel = std::min(accel, corner.accel_mps2);
 
   // Pure pursuit on the path; fallback agents keep their heading.
   double yaw_rate = 0.0;

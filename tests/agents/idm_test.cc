@@ -172,7 +172,7 @@ Polyline curved_lane(double r) {
     const double th = 0.5 * kPi * k / n;
     line.points_m.push_back({r * std::sin(th), r - r * std::cos(th)});
   }
-  Polyline exit = lane_line(0, {r, r}, {r, r + 60});
+  Polyline exit = lane_line(0, {r, r}, {r, r + 200});
   line.points_m.insert(line.points_m.end(), exit.points_m.begin() + 1, exit.points_m.end());
   return line;
 }
@@ -247,6 +247,75 @@ TEST(Idm, BrakesForALeaderOnTheNextLane) {
   EXPECT_EQ(idm.leader_of(f), l);
   EXPECT_LT(w.state(f).speed_mps, 0.05);
   EXPECT_GT(min_dist, 4.5 + 0.5);
+}
+
+TEST(Idm, SlowsForASharpCornerAndStaysOnIt) {
+  TestWorld w;
+  const double r = 8.0;
+  w.set_lanes({curved_lane(r)});
+  const int a = w.add_agent({-29, 0}, 0.0, 15.0);
+  IdmController idm = make_idm(15.0);
+  const std::vector<int> agents{a};
+  idm.reset(w.view(), agents, 0);
+  double max_err = 0, max_corner_speed = 0, max_yaw = 0;
+  run(w, idm, agents, 150, no_script, [&](const TestWorld& tw) {
+    const AgentState& s = tw.now().agents[a];
+    max_err = std::max(max_err, tw.scenario.road_graph.project(0, s.position()).distance_m);
+    if (s.x_m > 0.5 && s.y_m < r - 0.5) max_corner_speed = std::max(max_corner_speed, s.speed_mps);
+  });
+  for (std::size_t t = 1; t < w.history.size(); ++t)
+    max_yaw = std::max(max_yaw, std::fabs(wrap_angle(w.history[t].agents[a].heading_rad() -
+                                                     w.history[t - 1].agents[a].heading_rad())) / 0.1);
+  // v^2 / r <= 3 m/s^2 gives 4.9 m/s; without the corner limit it would enter at 15 m/s and
+  // the 1 rad/s yaw-rate bound would throw it off the lane.
+  EXPECT_LT(max_corner_speed, 5.5);
+  EXPECT_LT(max_err, 0.5);
+  EXPECT_LT(max_yaw, 0.95);
+  EXPECT_GT(w.state(a).y_m, r + 20);
+  EXPECT_GT(w.state(a).speed_mps, 10.0);  // and speeds up again on the exit
+}
+
+TEST(Idm, LaneChoiceFollowsTheAgentsTurnWhereLanesOverlap) {
+  // A straight lane and a lane turning left (radius 15 m) share their first 5 m.
+  auto world = [](double yaw_rate_radps) {
+    TestWorld w;
+    Polyline straight = lane_line(0, {-5, 0}, {100, 0});
+    Polyline turn = lane_line(1, {-5, 0}, {0, 0});
+    const double r = 15.0;
+    for (int k = 1; k <= 48; ++k) {
+      const double th = 0.5 * kPi * k / 48;
+      turn.points_m.push_back({r * std::sin(th), r - r * std::cos(th)});
+    }
+    w.set_lanes({straight, turn});
+    const int a = w.add_agent({-3, 0.05}, 0.0, 6.0);
+    w.scenario.tracks[a].heading_rad[9] = -yaw_rate_radps * 0.1;  // heading now is 0
+    return w;
+  };
+  for (const auto& [yaw_rate, lane] : {std::pair{0.0, 0}, std::pair{0.4, 1}}) {
+    TestWorld w = world(yaw_rate);
+    IdmController idm = make_idm(6.0);
+    const std::vector<int> agents{0};
+    idm.reset(w.view(), agents, 0);
+    EXPECT_EQ(idm.lane_of(0), lane) << "yaw rate " << yaw_rate;
+  }
+}
+
+TEST(Idm, DoesNotJoinALaneBesideOrBehindItsLaneEnd) {
+  TestWorld w;
+  // Lane 0 ends at x = 50. Lane 1 starts 3 m to its left and 1 m behind (the next lane over,
+  // a real case in WOMD); lane 2 starts 1 m behind the end on the same line.
+  w.set_lanes({lane_line(0, {0, 0}, {50, 0}), lane_line(1, {49, 3}, {150, 3}),
+               lane_line(2, {49, 0}, {49.5, -20})});
+  const int a = w.add_agent({30, 0}, 0.0, 10.0);
+  IdmController idm = make_idm(10.0);
+  const std::vector<int> agents{a};
+  idm.reset(w.view(), agents, 0);
+  double max_abs_y = 0;
+  run(w, idm, agents, 60, no_script,
+      [&](const TestWorld& tw) { max_abs_y = std::max(max_abs_y, std::fabs(tw.now().agents[a].y_m)); });
+  EXPECT_GT(w.state(a).x_m, 80.0);
+  EXPECT_FALSE(idm.lane_of(a).has_value());  // past the end of its last lane, going straight
+  EXPECT_LT(max_abs_y, 0.05);
 }
 
 TEST(Idm, WithoutALaneKeepsHeadingAndSpeedButBrakesForWhatIsAhead) {
