@@ -53,6 +53,10 @@ void expect_same(const Scenario& native, const Scenario& json) {
       EXPECT_NEAR(a.length_m, b.length_m, tol(b.length_m)) << tctx;
       EXPECT_NEAR(a.width_m, b.width_m, tol(b.width_m)) << tctx;
     }
+    // The proto carries no goal: the native reader uses the last valid position, which is
+    // what the JSON export's goalPosition holds.
+    ASSERT_EQ(a.goal_m.has_value(), b.goal_m.has_value()) << tctx;
+    if (a.goal_m) expect_vec_near(*a.goal_m, *b.goal_m, tctx + " goal");
     for (int t = 0; t < json.num_steps; ++t) {
       if (!b.valid_at(t) || !a.valid_at(t)) continue;
       const std::string sctx = tctx + " step " + std::to_string(t);
