@@ -70,10 +70,15 @@ class TightObject : public fcl::CollisionObjectd {
   }
 };
 
+// sqrt rather than std::hypot: hypot's overflow care costs ~20 ns a call, a third of update().
+double heading_norm(const OrientedBox& box) {
+  return std::sqrt(box.cos_heading * box.cos_heading + box.sin_heading * box.sin_heading);
+}
+
 fcl::Transform3d box_transform(const OrientedBox& box) {
   // Normalise defensively: FCL needs an orthonormal rotation, and the pair the dynamics
   // keeps is unit length only up to rounding.
-  const double norm = std::hypot(box.cos_heading, box.sin_heading);
+  const double norm = heading_norm(box);
   const double c = box.cos_heading / norm, s = box.sin_heading / norm;
   fcl::Transform3d tf = fcl::Transform3d::Identity();
   tf.linear() << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
@@ -82,14 +87,15 @@ fcl::Transform3d box_transform(const OrientedBox& box) {
 }
 
 void check_box(const OrientedBox& box, const char* what, int index) {
-  const double norm = std::hypot(box.cos_heading, box.sin_heading);
+  const double norm = heading_norm(box);
   IMAPSIM_CHECK(std::isfinite(box.center_m.x) && std::isfinite(box.center_m.y), what, " ", index,
                 ": centre (", box.center_m.x, ", ", box.center_m.y, ") is not finite");
   IMAPSIM_CHECK(std::isfinite(norm) && norm > 1e-6, what, " ", index, ": heading (cos ",
                 box.cos_heading, ", sin ", box.sin_heading, ") is not a direction");
-  IMAPSIM_CHECK(box.length_m > 0.0 && box.width_m > 0.0 && std::isfinite(box.length_m) &&
+  // Zero is allowed (a segment or a point): WOMD has agents of size 0.
+  IMAPSIM_CHECK(box.length_m >= 0.0 && box.width_m >= 0.0 && std::isfinite(box.length_m) &&
                     std::isfinite(box.width_m),
-                what, " ", index, ": size ", box.length_m, " x ", box.width_m, " m is not positive");
+                what, " ", index, ": size ", box.length_m, " x ", box.width_m, " m is negative or not finite");
 }
 
 fcl::CollisionRequestd make_collision_request() {
@@ -106,6 +112,24 @@ fcl::DistanceRequestd make_distance_request() {
   return request;
 }
 
+// The order in which a pair goes to FCL. boxBox2 takes its contact reference face from
+// either box, and with a zero-size box (a point) as reference it reports depth 0 for a point
+// inside the other box; its results may also differ in the last bits between the two orders.
+// So the larger footprint goes first (ties: the lower user-data tag), which makes every
+// result independent of the order in which the broad phase hands pairs over.
+double footprint_area(const fcl::CollisionObjectd& o) {
+  const auto& side = static_cast<const fcl::Boxd&>(*o.collisionGeometry()).side;
+  return side[0] * side[1];
+}
+std::pair<const fcl::CollisionObjectd*, const fcl::CollisionObjectd*> canonical_order(
+    const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+  const double area_a = footprint_area(a), area_b = footprint_area(b);
+  const bool swap = area_b > area_a ||
+                    (area_b == area_a && reinterpret_cast<std::intptr_t>(b.getUserData()) <
+                                             reinterpret_cast<std::intptr_t>(a.getUserData()));
+  return swap ? std::make_pair(&b, &a) : std::make_pair(&a, &b);
+}
+
 // Reused request/result objects for the narrow phase (collide() appends to its result).
 struct NarrowPhase {
   fcl::CollisionRequestd collision_request = make_collision_request();
@@ -117,8 +141,9 @@ struct NarrowPhase {
   // (This is also what fcl::distance with enable_signed_distance returns for GST_INDEP, but
   // that path asserts on touching boxes, whose contact depths are all 0.)
   double penetration_depth(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
+    const auto [first, second] = canonical_order(a, b);
     collision_result.clear();
-    if (fcl::collide(&a, &b, collision_request, collision_result) == 0) return -1.0;
+    if (fcl::collide(first, second, collision_request, collision_result) == 0) return -1.0;
     double depth = 0.0;
     for (std::size_t k = 0; k < collision_result.numContacts(); ++k)
       depth = std::max(depth, collision_result.getContact(k).penetration_depth);
@@ -132,8 +157,9 @@ struct NarrowPhase {
 
   // Gap when apart; when overlapping, -penetration depth (signed) or 0 (unsigned).
   double distance(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b, bool signed_distance) {
+    const auto [first, second] = canonical_order(a, b);
     distance_result.clear();
-    const double d = fcl::distance(&a, &b, distance_request, distance_result);
+    const double d = fcl::distance(first, second, distance_request, distance_result);
     if (d > 0.0) return d;
     if (!signed_distance) return 0.0;
     return -std::max(penetration_depth(a, b), 0.0);
@@ -161,7 +187,7 @@ struct Footprint {
 };
 
 Footprint footprint_of(const OrientedBox& box) {
-  const double norm = std::hypot(box.cos_heading, box.sin_heading);
+  const double norm = heading_norm(box);
   return {box.center_m.x, box.center_m.y, box.cos_heading / norm, box.sin_heading / norm,
           0.5 * box.length_m, 0.5 * box.width_m};
 }
@@ -197,7 +223,7 @@ struct CollisionChecker::Impl {
   std::vector<std::shared_ptr<fcl::Boxd>> agent_shapes;
   std::vector<Footprint> agent_footprints;
   std::vector<std::uint8_t> present;
-  std::vector<std::uint8_t> registered;  // presence mask the manager was built from
+  std::vector<std::uint8_t> registered;  // per agent object: in agent_manager now
   BroadPhase agent_manager;
 
   mutable NarrowPhase narrow;
@@ -301,18 +327,19 @@ void CollisionChecker::update(std::span<const OrientedBox> boxes, std::span<cons
     m.agent_footprints[i] = footprint_of(box);
   }
 
-  // Re-register only when the set of present agents changes; otherwise refit the tree.
-  if (m.registered != m.present) {
-    std::vector<fcl::CollisionObjectd*> raw;
-    for (std::size_t i = 0; i < n; ++i)
-      if (present[i]) raw.push_back(m.agent_objects[i].get());
-    m.agent_manager.clear();
-    m.agent_manager.registerObjects(raw);
-    m.agent_manager.setup();
-    m.registered = m.present;
-  } else {
-    m.agent_manager.update();
+  // Agents that appear or leave are registered or unregistered one by one (a full rebuild
+  // costs more than the few changes of a typical step); then the tree is refitted.
+  m.registered.resize(m.agent_objects.size(), 0);
+  for (std::size_t i = 0; i < m.agent_objects.size(); ++i) {
+    const std::uint8_t want = i < n && present[i] ? 1 : 0;
+    if (m.registered[i] == want) continue;
+    if (want)
+      m.agent_manager.registerObject(m.agent_objects[i].get());
+    else
+      m.agent_manager.unregisterObject(m.agent_objects[i].get());
+    m.registered[i] = want;
   }
+  m.agent_manager.update();
 }
 
 namespace {

@@ -28,7 +28,8 @@ inline constexpr double kTouchToleranceM = 1e-6;
 inline constexpr double kRoadEdgeThicknessM = 1e-3;
 
 // True when the boxes penetrate by more than kTouchToleranceM. Boxes must have finite
-// centres and positive length and width (contract).
+// centres, a (cos, sin) heading of non-zero length, and length and width >= 0 (contract; a
+// zero size makes a segment or a point, as some WOMD agents are).
 bool boxes_overlap(const OrientedBox& a, const OrientedBox& b);
 // Signed distance between the boxes: gap when apart, -penetration depth when overlapping.
 double box_distance(const OrientedBox& a, const OrientedBox& b);

@@ -158,9 +158,25 @@ TEST(BoxDistance, AnalyticRotated) {
   EXPECT_NEAR(box_distance(ar, br), 5.0 - std::sqrt(2.0) - 1.0, 1e-6);
 }
 
+TEST(BoxesOverlap, ZeroSizeBoxesArePointsAndSegments) {
+  const auto a = make_box(0, 0, 0, 4, 2);
+  EXPECT_TRUE(boxes_overlap(a, make_box(1, 0.5, 0.3, 0, 0)));      // a point inside
+  EXPECT_TRUE(boxes_overlap(make_box(1, 0.5, 0, 0, 0), a));         // either order
+  EXPECT_NEAR(box_distance(make_box(1, 0.5, 0, 0, 0), a), -0.5, 1e-6);
+  EXPECT_FALSE(boxes_overlap(a, make_box(3, 0, 0, 0, 0)));         // a point outside
+  EXPECT_NEAR(box_distance(a, make_box(3, 0, 0, 0, 0)), 1.0, 1e-6);
+  EXPECT_NEAR(box_distance(a, make_box(1.5, 0, 0, 0, 0)), -0.5, 1e-6);
+  EXPECT_TRUE(boxes_overlap(a, make_box(0, 1, kPi / 2, 1, 0)));    // a segment across the side
+  EXPECT_NEAR(box_distance(a, make_box(0, 3, kPi / 2, 1, 0)), 1.5, 1e-6);
+  CollisionChecker checker{RoadGraph{}};
+  const std::vector<OrientedBox> boxes = {a, make_box(1, 0.5, 0, 0, 0)};
+  checker.update(boxes, std::vector<std::uint8_t>{1, 1});
+  EXPECT_EQ(checker.overlapping_pairs(), (std::vector<std::pair<int, int>>{{0, 1}}));
+}
+
 TEST(BoxesOverlap, RejectsDegenerateBoxes) {
   const auto a = make_box(0, 0, 0, 4, 2);
-  EXPECT_THROW(boxes_overlap(a, make_box(1, 0, 0, 0, 2)), ContractError);
+  EXPECT_THROW(boxes_overlap(a, make_box(1, 0, 0, -1, 2)), ContractError);
   EXPECT_THROW(boxes_overlap(a, make_box(std::nan(""), 0, 0, 4, 2)), ContractError);
   OrientedBox no_heading = a;
   no_heading.cos_heading = no_heading.sin_heading = 0;
@@ -180,6 +196,7 @@ TEST(BoxesOverlap, MatchesSeparatingAxisTestOnRandomPairs) {
     const bool expected = sep < 0;
     overlaps += expected;
     ASSERT_EQ(boxes_overlap(a, b), expected) << "trial " << trial << " separation " << sep;
+    ASSERT_EQ(boxes_overlap(b, a), expected) << "trial " << trial;
   }
   EXPECT_GT(compared, 4900);
   EXPECT_GT(overlaps, 1000);            // both outcomes well represented
@@ -192,6 +209,7 @@ TEST(BoxDistance, MatchesBruteForceOnRandomPairs) {
     const auto a = random_box(rng, 6.0), b = random_box(rng, 6.0);
     const double expected = reference_distance(a, b);
     ASSERT_NEAR(box_distance(a, b), expected, 1e-5) << "trial " << trial;
+    ASSERT_EQ(box_distance(a, b), box_distance(b, a)) << "trial " << trial;  // bit-identical
   }
 }
 
@@ -233,7 +251,7 @@ TEST(CollisionChecker, IgnoresAbsentAgents) {
   std::vector<OrientedBox> boxes = {make_box(0, 0, 0, 4, 2), make_box(1, 0, 0, 4, 2),
                                     make_box(6, 0, 0, 4, 2)};
   std::vector<std::uint8_t> present = {1, 0, 1};
-  boxes[1].length_m = 0;  // absent boxes are never read, even broken ones
+  boxes[1].center_m.x = std::nan("");  // absent boxes are never read, even broken ones
   checker.update(boxes, present);
   EXPECT_TRUE(checker.overlapping_pairs().empty());
   std::vector<double> nearest(3);
