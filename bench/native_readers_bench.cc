@@ -7,6 +7,7 @@
 // val.tfrecord: it is read record by record, so memory stays at one record).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -20,8 +21,8 @@ namespace fs = std::filesystem;
 
 fs::path data_dir() {
   if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
-#ifdef IMAPSIM_SOURCE_DIR
-  return fs::path(IMAPSIM_SOURCE_DIR) / ".." / "shared" / "data";
+#ifdef IMAPSIM_SOURCE_DIR_DEFAULT
+  return fs::path(IMAPSIM_SOURCE_DIR_DEFAULT) / ".." / "shared" / "data";
 #else
   return "../shared/data";
 #endif

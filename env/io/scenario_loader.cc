@@ -8,6 +8,8 @@
 
 #include "env/core/error.h"
 #include "env/io/gzip.h"
+#include "env/io/lyft_zarr/lyft_zarr.h"
+#include "env/io/womd_tfrecord/womd_tfrecord.h"
 
 namespace imapsim {
 
@@ -56,9 +58,24 @@ std::vector<Scenario> load_womd_json_all(const std::string& spec, const LoadOpti
   return out;
 }
 
+// Native readers (env/io/womd_tfrecord, env/io/lyft_zarr) take their own options.
+std::vector<Scenario> load_womd_tfrecord_all(const std::string& spec, const LoadOptions&) {
+  return load_womd_tfrecord(spec);
+}
+std::vector<Scenario> load_lyft_zarr_all(const std::string& spec, const LoadOptions&) {
+  return load_lyft_zarr(spec);
+}
+// A TFRecord file starts with its first record's length; about one in 256 has '{' as the low
+// byte and would pass the JSON probe. The TFRecord probe (CRC-32C over that header) decides.
+bool probe_womd_json_not_tfrecord(const fs::path& path, std::string_view first_bytes) {
+  return !probe_womd_tfrecord(path, first_bytes) && probe_womd_json(path, first_bytes);
+}
+
 // The registry: one line per format, probed in this order.
 constexpr ScenarioFormat kFormats[] = {
-    {"womd-json", "WOMD scene as GPUDrive/Nocturne JSON, plain or gzip", probe_womd_json, load_womd_json_all},
+    {"womd-json", "WOMD scene as GPUDrive/Nocturne JSON, plain or gzip", probe_womd_json_not_tfrecord, load_womd_json_all},
+    {"womd-tfrecord", "WOMD Scenario protos in a TFRecord file, FILE[:INDEX|@SCENARIO_ID]", probe_womd_tfrecord, load_womd_tfrecord_all},
+    {"lyft-zarr", "Lyft Level 5 l5kit zarr dataset directory, DIR[:SCENE]", probe_lyft_zarr, load_lyft_zarr_all},
 };
 
 std::string known_formats() {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "env/core/error.h"
 #include "env/io/scenario_loader.h"
 #include "env/io/womd_tfrecord/womd_tfrecord.h"
 #include "tests/support/test_data.h"
@@ -110,6 +111,20 @@ TEST(WomdTfRecordEquivalence, ScenarioLoaderAcceptsTfRecordSpecs) {
   EXPECT_EQ(again[0].name, one[0].name);
   const Scenario single = load_scenario(path + ":3");
   EXPECT_EQ(single.tracks.size(), one[0].tracks.size());
+}
+
+// A TFRecord whose first length byte is '{' (123) must still go to the TFRecord reader.
+TEST(WomdTfRecordEquivalence, RegistryDoesNotMistakeTfRecordsForJson) {
+  const auto path = testing::write_file(testing::temp_dir() / "brace.bin",
+                                        frame_tfrecord(std::string(123, '\xff')));
+  try {
+    load_scenarios(path.string());
+    FAIL() << "garbage record loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a parsable waymo.open_dataset.Scenario"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
