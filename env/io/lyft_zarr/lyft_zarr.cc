@@ -88,6 +88,10 @@ struct Dataset {
       IMAPSIM_FAIL(root.string(), ": ", labels.size(), " labels but label_probabilities has ",
                    label_probabilities.count(), " entries");
   }
+  // The field references point into the arrays above: never copy.
+  Dataset(const Dataset&) = delete;
+  Dataset& operator=(const Dataset&) = delete;
+
   static ZarrArray open(const fs::path& root, const char* name) {
     const fs::path dir = root / name;
     if (!fs::is_directory(dir))

@@ -25,3 +25,7 @@ imapsim_library(imapsim_womd_tfrecord
   SOURCES crc32c.cc tfrecord_reader.cc womd_tfrecord.cc
   PUBLIC_DEPS imapsim_env_core
   PRIVATE_DEPS imapsim_womd_proto)
+if(IMAPSIM_FUZZ)
+  # Coverage feedback for libFuzzer (tests/env/io/womd_tfrecord/womd_tfrecord_fuzz.cc).
+  target_compile_options(imapsim_womd_tfrecord PRIVATE -fsanitize=fuzzer-no-link)
+endif()

@@ -153,7 +153,7 @@ std::vector<TrafficLight> convert_lights(const pb::Scenario& in, int num_steps,
     IMAPSIM_FAIL(source, ": ", in.dynamic_map_states_size(), " dynamic_map_states for ",
                  num_steps, " time steps");
   std::vector<TrafficLight> lights;
-  std::map<std::int64_t, std::size_t> by_lane;  // ordered by first appearance via index
+  std::map<std::int64_t, std::size_t> by_lane;  // lane id -> index in lights (first-seen order)
   for (int t = 0; t < in.dynamic_map_states_size(); ++t) {
     for (const auto& ls : in.dynamic_map_states(t).lane_states()) {
       if (ls.state() < 0 || ls.state() >= kNumSignalStates)
