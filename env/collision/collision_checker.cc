@@ -48,8 +48,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kAabbMarginM = 1e-6;
 using BroadPhase = fcl::DynamicAABBTreeCollisionManagerd;
 // Road-edge segments per static broad-phase leaf. WOMD samples edges every 0.5 m, so one
-// leaf spans about 4 m: about the size of a car, and 8x fewer leaves for FCL's tree to walk.
-constexpr int kSegmentsPerChunk = 8;
+// leaf spans about 8 m. Measured (callgrind, offroad() for 36 agents of a WOMD scene, in
+// instructions per step): 1 segment 19.7k, 4: 16.5k, 8: 15.8k, 16: 14.6k, 32: 21.7k.
+constexpr int kSegmentsPerChunk = 16;
 // Pruning bound handed to FCL's distance traversal once a pair overlaps: AABB distances of
 // 0 stay below it, so every AABB-overlapping candidate (which may penetrate deeper) is visited.
 constexpr double kOverlapPruneBound = 1e-12;
@@ -238,6 +239,11 @@ struct CollisionChecker::Impl {
 
 CollisionChecker::CollisionChecker(const RoadGraph& roads) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
+  // FCL re-inserts 10 leaves per update() by default to keep the tree balanced; that was half
+  // of update()'s cost at 36 agents, and 2 keeps the traversals as fast (measured with
+  // callgrind on a WOMD scene: 34k instead of 39k instructions per step for update + pairs +
+  // offroad).
+  m.agent_manager.tree_incremental_balance_pass = 2;
   for (int index : roads.of_type(RoadType::kRoadEdge)) {
     const auto& points = roads.polylines()[index].points_m;
     int chunk_first = static_cast<int>(m.edge_objects.size());
