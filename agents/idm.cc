@@ -96,13 +96,13 @@ struct IdmController::Path {
   }
 };
 
+namespace {
 struct Projection {
   int seg = 0;
   double s = 0.0;
   double distance_m = kInf;
 };
 
-namespace {
 // Closest point to p on segments [first, last] of a path given by pts and s.
 Projection project_segments(const std::vector<Vec2>& pts, const std::vector<double>& s, Vec2 p,
                             int first, int last) {
@@ -183,6 +183,10 @@ IdmController::IdmController(IdmConfig config) : config_(config) {}
 IdmController::IdmController(const ControllerParams& params)
     : config_(IdmConfig::from_params(params)) {}
 IdmController::~IdmController() = default;
+IdmController::IdmController(const IdmController&) = default;
+IdmController::IdmController(IdmController&&) noexcept = default;
+IdmController& IdmController::operator=(const IdmController&) = default;
+IdmController& IdmController::operator=(IdmController&&) noexcept = default;
 
 void IdmController::prepare_lanes(const Scenario& scenario) {
   const RoadGraph& graph = scenario.road_graph;

@@ -75,6 +75,12 @@ class IdmController final : public Controller {
   explicit IdmController(IdmConfig config = {});
   explicit IdmController(const ControllerParams& params);
   ~IdmController() override;
+  // Copies carry every agent's path and lane cache: a planner can clone a controller mid
+  // episode and roll the copy out without disturbing the original.
+  IdmController(const IdmController&);
+  IdmController(IdmController&&) noexcept;
+  IdmController& operator=(const IdmController&);
+  IdmController& operator=(IdmController&&) noexcept;
 
   std::string name() const override { return "idm"; }
   void reset(const WorldView& world, std::span<const int> agents, std::uint64_t seed) override;
@@ -112,7 +118,7 @@ class IdmController final : public Controller {
   };
 
   IdmConfig config_;
-  const Scenario* scenario_ = nullptr;  // the one seen at reset; only for a contract check
+  const Scenario* scenario_ = nullptr;  // seen at reset: lanes are read from it; act() checks it
   std::vector<LaneInfo> lanes_;         // per polyline index (non-lanes left empty)
   std::vector<AgentData> agents_;       // per track index
   std::vector<Chunk> chunks_;           // scratch of act_one, kept to avoid reallocations

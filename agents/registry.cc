@@ -82,9 +82,17 @@ int ControllerParams::get_int(const std::string& name, int default_value) const 
 }
 
 bool ControllerParams::get_bool(const std::string& name, bool default_value) const {
+  // YAML writes booleans as words; configs that pass them through as options still work.
+  if (auto opt = options.find(name); opt != options.end()) {
+    used_.insert(name);
+    if (opt->second == "true" || opt->second == "True") return true;
+    if (opt->second == "false" || opt->second == "False") return false;
+    IMAPSIM_FAIL("controller parameter '", name, "' must be true/false or 0/1, got '", opt->second,
+                 "'");
+  }
   const double v = get(name, default_value ? 1.0 : 0.0);
   if (v != 0.0 && v != 1.0)
-    IMAPSIM_FAIL("controller parameter '", name, "' must be 0 or 1, got ", v);
+    IMAPSIM_FAIL("controller parameter '", name, "' must be true/false or 0/1, got ", v);
   return v != 0.0;
 }
 

@@ -34,7 +34,7 @@ struct ControllerParams {
   double get(const std::string& name, double default_value) const;
   // Like get, but the value must be an integer (3.0 is fine, 3.5 throws).
   int get_int(const std::string& name, int default_value) const;
-  // Like get, but the value must be 0 or 1.
+  // Like get, but the value must be 0 or 1, or the option "true"/"false" (YAML's spelling).
   bool get_bool(const std::string& name, bool default_value) const;
   // The string option `name`, or default_value. Throws Error when it was given as a number.
   std::string get_option(const std::string& name, const std::string& default_value) const;

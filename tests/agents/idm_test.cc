@@ -376,6 +376,27 @@ TEST(Idm, ActBeforeResetIsAContractError) {
   EXPECT_THROW(idm.act(w.view(), agents, out), ContractError);
 }
 
+TEST(Idm, ACopyMidEpisodeContinuesExactlyLikeTheOriginal) {
+  TestWorld w;
+  forked_road(w);
+  const std::vector<int> agents{w.add_agent({5, 0}, 0.0, 8.0), w.add_agent({25, 0.2}, 0.0, 4.0)};
+  IdmController idm = make_idm(10.0);
+  idm.reset(w.view(), agents, 0);
+  run(w, idm, agents, 30, no_script);
+  IdmController copy = idm;  // the planner's clone
+  std::vector<Action> a(2), b(2);
+  for (int t = 0; t < 40; ++t) {
+    idm.act(w.view(), agents, a);
+    copy.act(w.view(), agents, b);
+    ASSERT_EQ(a, b) << "step " << t;
+    std::vector<Action> all(2);
+    all[agents[0]] = a[0];
+    all[agents[1]] = a[1];
+    w.step(all);
+  }
+  EXPECT_EQ(copy.lane_of(agents[0]), idm.lane_of(agents[0]));
+}
+
 TEST(Idm, SameInputsGiveBitIdenticalRollouts) {
   auto rollout = [] {
     TestWorld w;

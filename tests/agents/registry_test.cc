@@ -114,6 +114,11 @@ TEST(ControllerParams, TypedGetters) {
   EXPECT_NO_THROW(p.check_all_used("test"));
   p.set("unused", 1);
   EXPECT_THROW(p.check_all_used("test"), Error);
+  ControllerParams words;
+  words.set_option("on", "true").set_option("off", "false").set_option("bad", "yes please");
+  EXPECT_TRUE(words.get_bool("on", false));
+  EXPECT_FALSE(words.get_bool("off", true));
+  EXPECT_THROW(words.get_bool("bad", false), Error);
   ControllerParams inf;
   inf.set("v", std::numeric_limits<double>::infinity());
   EXPECT_THROW(inf.get("v", 0), Error);
