@@ -1,0 +1,22 @@
+# agents/imap: the IMAP policy network, its differentiable unicycle, the training data pipeline
+# and the trainer. The only folder besides agents/sampp that links LibTorch.
+find_package(Torch REQUIRED)
+# Imported targets are directory-scoped; make Torch's visible to the tests, apps and bench that
+# link imapsim_imap, so that they need no find_package(Torch) of their own.
+get_directory_property(_imap_torch_targets IMPORTED_TARGETS)
+foreach(t ${_imap_torch_targets})
+  set_target_properties(${t} PROPERTIES IMPORTED_GLOBAL TRUE)
+endforeach()
+
+imapsim_library(imapsim_imap
+  SOURCES torch_unicycle.cc imap_model.cc rollout.cc dataset.cc nlls.cc trainer.cc
+          model_io.cc scenario_dir.cc
+  PUBLIC_DEPS imapsim_env_core ${TORCH_LIBRARIES}
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+target_compile_options(imapsim_imap PUBLIC ${TORCH_CXX_FLAGS})
+
+# The WOMD loader is written in parallel (env/io); use it when its target exists.
+if(TARGET imapsim_io)
+  target_link_libraries(imapsim_imap PRIVATE imapsim_io)
+  target_compile_definitions(imapsim_imap PRIVATE IMAPSIM_IMAP_HAVE_IO=1)
+endif()

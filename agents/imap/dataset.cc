@@ -1,0 +1,214 @@
+#include "agents/imap/dataset.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "agents/imap/imap_model.h"
+#include "agents/imap/nlls.h"
+#include "agents/imap/torch_unicycle.h"
+#include "env/core/error.h"
+
+namespace imapsim::imap {
+
+int light_class(SignalState s) {
+  switch (s) {
+    case SignalState::kArrowStop: case SignalState::kStop: case SignalState::kFlashingStop: return 0;
+    case SignalState::kArrowCaution: case SignalState::kCaution: case SignalState::kFlashingCaution: return 1;
+    case SignalState::kArrowGo: case SignalState::kGo: return 2;
+    case SignalState::kUnknown: return 3;
+  }
+  return -1;
+}
+
+WindowDataset::WindowDataset(std::vector<Scenario> scenes, const WindowConfig& cfg, int t0_min,
+                             int t0_max, int t0_stride)
+    : config_(cfg) {
+  IMAPSIM_CHECK(cfg.max_agents >= 1 && cfg.max_polylines >= 1 && cfg.points_per_segment >= 2,
+                "window sizes");
+  IMAPSIM_CHECK(t0_min >= cfg.history_steps && t0_stride >= 1, "t0_min ", t0_min, " t0_stride ", t0_stride);
+  const int p = cfg.points_per_segment;
+  for (auto& sc : scenes) {
+    if (!sc.has_future() || sc.num_steps < t0_min + cfg.horizon + 1) continue;
+    if (sc.ego_index < 0) choose_ego(sc);
+    SceneData data;
+    const auto polylines = sc.road_graph.polylines();
+    for (int pi = 0; pi < static_cast<int>(polylines.size()); ++pi) {
+      const auto& pts = polylines[pi].points_m;
+      const int n = static_cast<int>(pts.size());
+      if (n == 0) continue;
+      std::vector<Vec2> dir(pts.size());
+      for (int k = 0; k < n; ++k) {
+        Vec2 d = n == 1 ? Vec2{} : (k + 1 < n ? pts[k + 1] - pts[k] : pts[k] - pts[k - 1]);
+        const double len = d.norm();
+        dir[k] = len > 1e-9 ? (1.0 / len) * d : Vec2{};
+      }
+      // Segments of P points overlapping by one point, so no piece of the line is lost.
+      for (int first = 0; first < n; first += p - 1) {
+        const int last = std::min(n, first + p);
+        Segment seg;
+        seg.polyline = pi;
+        seg.points_m.assign(pts.begin() + first, pts.begin() + last);
+        seg.dir.assign(dir.begin() + first, dir.begin() + last);
+        data.segments.push_back(std::move(seg));
+        if (last == n) break;
+      }
+    }
+    const int scene_index = static_cast<int>(scenes_.size());
+    const int t0_last = std::min(t0_max, sc.num_steps - 1 - cfg.horizon);
+    for (int t0 = t0_min; t0 <= t0_last; t0 += t0_stride)
+      if (sc.ego().valid_at(t0)) windows_.push_back({scene_index, t0});
+    data.scenario = std::move(sc);
+    scenes_.push_back(std::move(data));
+  }
+}
+
+void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rng,
+                                const AugmentConfig& aug, float* states, float* valid, float* attr,
+                                float* points, float* pmask) const {
+  const auto& c = config_;
+  const Scenario& sc = sd.scenario;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto chance = [&](double p) { return rng && p > 0.0 && unit(*rng) < p; };
+
+  int centre = sc.ego_index;
+  if (chance(aug.recentre_probability)) {
+    std::vector<int> candidates;
+    for (int i = 0; i < static_cast<int>(sc.tracks.size()); ++i)
+      if (sc.tracks[i].valid_at(t0)) candidates.push_back(i);
+    centre = candidates[std::uniform_int_distribution<std::size_t>(0, candidates.size() - 1)(*rng)];
+  }
+  const Track& ct = sc.tracks[centre];
+  Se2 frame = Se2::to_frame_of(ct.position_m[t0], ct.heading_rad[t0]);
+  if (chance(aug.transform_probability)) {
+    std::uniform_real_distribution<double> shift(-aug.max_shift_m, aug.max_shift_m);
+    std::uniform_real_distribution<double> yaw(-aug.max_yaw_rad, aug.max_yaw_rad);
+    Se2 p;
+    p.translation_m = {shift(*rng), shift(*rng)};
+    p.yaw_rad = yaw(*rng);
+    // Compose p after frame: x' = R_p (R_f x + t_f) + t_p.
+    Se2 composed;
+    composed.yaw_rad = frame.yaw_rad + p.yaw_rad;
+    composed.translation_m = p.apply(frame.translation_m);
+    frame = composed;
+  }
+
+  // Agents: the centre first, then the nearest others valid at t0 within the radius.
+  const Vec2 cpos = ct.position_m[t0];
+  std::vector<std::pair<double, int>> others;
+  for (int i = 0; i < static_cast<int>(sc.tracks.size()); ++i) {
+    if (i == centre || !sc.tracks[i].valid_at(t0)) continue;
+    const double d = (sc.tracks[i].position_m[t0] - cpos).norm();
+    if (d <= c.agent_radius_m) others.push_back({d, i});
+  }
+  std::sort(others.begin(), others.end());
+  std::vector<int> agents{centre};
+  for (const auto& [d, i] : others) {
+    if (static_cast<int>(agents.size()) >= c.max_agents) break;
+    agents.push_back(i);
+  }
+
+  const int steps = c.steps();
+  const int first = t0 - c.history_steps;
+  for (std::size_t ai = 0; ai < agents.size(); ++ai) {
+    const Track& tr = sc.tracks[agents[ai]];
+    for (int k = 0; k < steps; ++k) {
+      const int t = first + k;
+      if (!tr.valid_at(t)) continue;
+      const Vec2 p = frame.apply(tr.position_m[t]);
+      const double h = tr.heading_rad[t] + frame.yaw_rad;
+      float* s = states + (ai * steps + k) * kStateDim;
+      s[kX] = static_cast<float>(p.x), s[kY] = static_cast<float>(p.y);
+      s[kCos] = static_cast<float>(std::cos(h)), s[kSin] = static_cast<float>(std::sin(h));
+      s[kSpeed] = static_cast<float>(tr.velocity_mps[t].norm());
+      valid[ai * steps + k] = 1.0f;
+    }
+    float* at = attr + ai * kAgentAttrDim;
+    at[0] = static_cast<float>(tr.length_m), at[1] = static_cast<float>(tr.width_m);
+    at[2 + static_cast<int>(tr.type)] = 1.0f;
+  }
+
+  // NLLS: perturb one agent valid over the whole future at t0 and train on a feasible
+  // trajectory that rejoins its log.
+  if (chance(aug.nlls_probability)) {
+    std::vector<std::size_t> fit;
+    for (std::size_t ai = 0; ai < agents.size(); ++ai)
+      if (sc.tracks[agents[ai]].valid_over(t0, t0 + c.horizon)) fit.push_back(ai);
+    if (!fit.empty()) {
+      const std::size_t ai = fit[std::uniform_int_distribution<std::size_t>(0, fit.size() - 1)(*rng)];
+      float* s = states + ai * steps * kStateDim;
+      auto state_at = [&](int k) {
+        const float* q = s + k * kStateDim;
+        return AgentState{q[kX], q[kY], q[kCos], q[kSin], q[kSpeed]};
+      };
+      AgentState start = state_at(c.history_steps);
+      std::uniform_real_distribution<double> lat(-1.5, 1.5), dh(-0.25, 0.25), sp(0.8, 1.2);
+      const double off = lat(*rng), heading = start.heading_rad() + dh(*rng);
+      start.x_m += -start.sin_heading * off;
+      start.y_m += start.cos_heading * off;
+      start = AgentState::from_pose(start.position(), heading, start.speed_mps * sp(*rng));
+      std::vector<AgentState> target;
+      for (int k = c.history_steps + 1; k < steps; ++k) target.push_back(state_at(k));
+      const auto fitted = nlls_rejoin(start, target, DynamicsConfig{});
+      auto put = [&](int k, const AgentState& v) {
+        float* q = s + k * kStateDim;
+        q[kX] = static_cast<float>(v.x_m), q[kY] = static_cast<float>(v.y_m);
+        q[kCos] = static_cast<float>(v.cos_heading), q[kSin] = static_cast<float>(v.sin_heading);
+        q[kSpeed] = static_cast<float>(v.speed_mps);
+      };
+      put(c.history_steps, start);
+      for (std::size_t k = 0; k < fitted.size(); ++k) put(c.history_steps + 1 + static_cast<int>(k), fitted[k]);
+    }
+  }
+
+  // Map: the segments nearest to the centre (scene frame distances), up to max_polylines.
+  std::vector<std::pair<double, int>> near;
+  for (int si = 0; si < static_cast<int>(sd.segments.size()); ++si) {
+    double best = 1e300;
+    for (const Vec2& q : sd.segments[si].points_m) best = std::min(best, (q - cpos).norm());
+    if (best <= c.map_radius_m) near.push_back({best, si});
+  }
+  std::sort(near.begin(), near.end());
+  const int p = c.points_per_segment;
+  const auto polylines = sc.road_graph.polylines();
+  for (int li = 0; li < static_cast<int>(std::min<std::size_t>(near.size(), c.max_polylines)); ++li) {
+    const Segment& seg = sd.segments[near[li].second];
+    const Polyline& pl = polylines[seg.polyline];
+    int light = -1;
+    if (pl.type == RoadType::kLane)
+      for (const auto& tl : sc.traffic_lights)
+        if (tl.lane_id == pl.id && t0 < static_cast<int>(tl.state.size())) light = light_class(tl.state[t0]);
+    for (int k = 0; k < static_cast<int>(seg.points_m.size()); ++k) {
+      float* f = points + (li * p + k) * kMapPointDim;
+      const Vec2 q = frame.apply(seg.points_m[k]);
+      const Vec2 u = frame.rotate(seg.dir[k]);
+      f[0] = static_cast<float>(q.x), f[1] = static_cast<float>(q.y);
+      f[2] = static_cast<float>(u.x), f[3] = static_cast<float>(u.y);
+      if (light >= 0) f[4 + light] = 1.0f;
+      f[4 + kNumLightClasses + static_cast<int>(pl.type)] = 1.0f;
+      pmask[li * p + k] = 1.0f;
+    }
+  }
+}
+
+SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt19937_64* rng,
+                                  const AugmentConfig& augment) const {
+  const auto& c = config_;
+  const long b = static_cast<long>(indices.size()), a = c.max_agents, t = c.steps();
+  const long l = c.max_polylines, p = c.points_per_segment;
+  SceneTensors out;
+  out.states = torch::zeros({b, a, t, kStateDim});
+  out.valid = torch::zeros({b, a, t});
+  out.attr = torch::zeros({b, a, kAgentAttrDim});
+  out.map_points = torch::zeros({b, l, p, kMapPointDim});
+  out.map_mask = torch::zeros({b, l, p});
+  for (long i = 0; i < b; ++i) {
+    const WindowRef& w = windows_.at(indices[i]);
+    fill_window(scenes_[w.scene], w.t0, rng, augment, out.states[i].data_ptr<float>(),
+                out.valid[i].data_ptr<float>(), out.attr[i].data_ptr<float>(),
+                out.map_points[i].data_ptr<float>(), out.map_mask[i].data_ptr<float>());
+  }
+  return out;
+}
+
+}  // namespace imapsim::imap

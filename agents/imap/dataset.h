@@ -1,0 +1,91 @@
+#pragma once
+// Training/evaluation windows cut from recorded scenes. A window is (scene, start step t0):
+// history steps t0 - history_steps .. t0 and future steps t0 + 1 .. t0 + horizon, re-centred on
+// a centre agent (the ego, or a random agent under augmentation) at t0, with up to max_agents
+// agents (the centre first, then the nearest others valid at t0 within agent_radius_m) and up to
+// max_polylines map segments of points_per_segment points nearest to the centre.
+//
+// Tensor layouts (see SceneTensors in rollout.h; T = history_steps + 1 + horizon):
+//   states [B, A, T, 5] = [x_m, y_m, cos, sin, speed_mps], speed = |logged velocity|
+//   valid  [B, A, T]; attr [B, A, 6] = [length_m, width_m, type one-hot]
+//   map_points [B, L, P, 15] = [x_m, y_m, ux, uy, light one-hot (stop, caution, go, unknown),
+//   road type one-hot]; (ux, uy) is the unit direction to the next point of the polyline.
+// Invalid samples are zero in every tensor (never the data's -10000 fillers).
+#include <cstdint>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "agents/imap/rollout.h"
+#include "env/scenario.h"
+
+namespace imapsim::imap {
+
+struct WindowConfig {
+  int history_steps = 10;   // 1 s before t0 (11 steps with t0)
+  int horizon = 30;         // 3 s
+  int max_agents = 16;
+  double agent_radius_m = 50.0;
+  int max_polylines = 96;
+  int points_per_segment = 20;
+  double map_radius_m = 80.0;
+  int steps() const { return history_steps + 1 + horizon; }
+};
+
+struct AugmentConfig {
+  double recentre_probability = 0.0;  // re-centre on a random agent valid at t0 (paper: 0.1)
+  double transform_probability = 0.0; // random SE(2) perturbation of the frame (paper: 0.1)
+  double max_shift_m = 10.0;          // dx, dy ~ U[-max, max]
+  double max_yaw_rad = 0.8;           // dphi ~ U[-max, max]
+  double nlls_probability = 0.0;      // NLLS-perturb one agent of the window (map_nlls)
+  static AugmentConfig paper(bool nlls) { return {0.1, 0.1, 10.0, 0.8, nlls ? 0.1 : 0.0}; }
+};
+
+struct WindowRef {
+  int scene = 0;
+  int t0 = 0;
+};
+
+class WindowDataset {
+ public:
+  // Keeps the scenes whose log reaches t0 + horizon for some t0 in [t0_min, t0_max] (11-step
+  // test-split files have no future and are skipped), and lists the windows t0_min, t0_min +
+  // t0_stride, ... where the scene's ego is valid at t0. Scenes without an ego get one by
+  // choose_ego. Preprocesses the map into segments once.
+  WindowDataset(std::vector<Scenario> scenes, const WindowConfig& config, int t0_min, int t0_max,
+                int t0_stride = 1);
+
+  const WindowConfig& config() const { return config_; }
+  std::size_t size() const { return windows_.size(); }
+  std::size_t num_scenes() const { return scenes_.size(); }
+  const WindowRef& window(std::size_t i) const { return windows_.at(i); }
+  const Scenario& scene(int i) const { return scenes_.at(static_cast<std::size_t>(i)).scenario; }
+
+  // Builds the tensors of the given windows. With `rng`, applies `augment`; without, the
+  // window is centred on the scene's ego with no perturbation. Deterministic for a given rng
+  // state.
+  SceneTensors batch(std::span<const std::size_t> indices, std::mt19937_64* rng = nullptr,
+                     const AugmentConfig& augment = {}) const;
+
+ private:
+  struct Segment {
+    int polyline = 0;
+    std::vector<Vec2> points_m;  // scene frame
+    std::vector<Vec2> dir;       // unit direction to the next polyline point
+  };
+  struct SceneData {
+    Scenario scenario;
+    std::vector<Segment> segments;
+  };
+  void fill_window(const SceneData& s, int t0, std::mt19937_64* rng, const AugmentConfig& aug,
+                   float* states, float* valid, float* attr, float* points, float* pmask) const;
+
+  WindowConfig config_;
+  std::vector<SceneData> scenes_;
+  std::vector<WindowRef> windows_;
+};
+
+// Index of the light class of a signal state in the map point features, or -1.
+int light_class(SignalState state);
+
+}  // namespace imapsim::imap

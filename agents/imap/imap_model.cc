@@ -1,0 +1,216 @@
+#include "agents/imap/imap_model.h"
+
+#include <cmath>
+
+#include "agents/imap/torch_unicycle.h"
+#include "env/core/error.h"
+
+namespace imapsim::imap {
+
+namespace F = torch::nn::functional;
+
+namespace {
+// Added to attention logits of masked keys. A finite value (not -inf) keeps a row whose keys are
+// all masked finite; exp(-1e9) is exactly 0 in float, so masked keys get exactly zero weight.
+constexpr double kMaskedLogit = -1e9;
+
+torch::Tensor logit_bias(const torch::Tensor& key_mask) { return (1.0 - key_mask) * kMaskedLogit; }
+}  // namespace
+
+std::string_view to_string(Variant v) {
+  switch (v) {
+    case Variant::kNoInteract: return "no_interact";
+    case Variant::kInteract: return "interact";
+    case Variant::kMap: return "map";
+  }
+  return "?";
+}
+
+std::optional<Variant> parse_variant(std::string_view name, bool* nlls) {
+  if (nlls) *nlls = false;
+  if (name == "no_interact") return Variant::kNoInteract;
+  if (name == "interact") return Variant::kInteract;
+  if (name == "map") return Variant::kMap;
+  if (name == "map_nlls") {
+    if (nlls) *nlls = true;
+    return Variant::kMap;
+  }
+  return std::nullopt;
+}
+
+ImapNetImpl::ImapNetImpl(const ImapConfig& c) : config_(c) {
+  IMAPSIM_CHECK(c.embed % c.intent_heads == 0, "embed ", c.embed, " not divisible by heads ", c.intent_heads);
+  const int g = c.gnn_width, e = c.embed;
+  if (c.variant == Variant::kNoInteract) {
+    solo1_ = register_module("solo1", torch::nn::Linear(kAgentFeatureDim, 3 * e));
+    solo2_ = register_module("solo2", torch::nn::Linear(3 * e, 3 * e));
+  } else {
+    node_enc_ = register_module("node_enc", torch::nn::Linear(kAgentFeatureDim, g));
+    edge_enc_ = register_module("edge_enc", torch::nn::Linear(2, g));
+    edge_net_ = register_module("edge_net", torch::nn::Linear(3 * g, g));  // N_e: 96 -> 32
+    node_net_ = register_module("node_net", torch::nn::Linear(2 * g, g));  // N_n: 64 -> 32
+    gnn_dec_ = register_module("gnn_dec", torch::nn::Linear(g, e));
+    intent_qkv_ = register_module("intent_qkv", torch::nn::Linear(c.hidden, 3 * e));
+    intent_out_ = register_module("intent_out", torch::nn::Linear(e, e));
+  }
+  if (c.variant == Variant::kMap) {
+    const int s = e / 2;  // VectorNet subgraph: each layer outputs [node (s), max-pool (s)]
+    sub1_ = register_module("sub1", torch::nn::Linear(kMapPointDim, s));
+    sub2_ = register_module("sub2", torch::nn::Linear(e, s));
+    sub3_ = register_module("sub3", torch::nn::Linear(e, s));
+    sub_ln1_ = register_module("sub_ln1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({s})));
+    sub_ln2_ = register_module("sub_ln2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({s})));
+    sub_ln3_ = register_module("sub_ln3", torch::nn::LayerNorm(torch::nn::LayerNormOptions({s})));
+    global_qkv_ = register_module("global_qkv", torch::nn::Linear(e, 3 * e));
+    map_q_ = register_module("map_q", torch::nn::Linear(e, e));
+    map_k_ = register_module("map_k", torch::nn::Linear(e, e));
+    map_v_ = register_module("map_v", torch::nn::Linear(e, e));
+  }
+  gru_ = register_module("gru", torch::nn::GRUCell(3 * e, c.hidden));
+  head1_ = register_module("head1", torch::nn::Linear(c.hidden, 64));
+  head2_ = register_module("head2", torch::nn::Linear(64, 64));
+  head3_ = register_module("head3", torch::nn::Linear(64, kActionDim));
+  log_std_ = register_parameter("log_std", torch::full({kActionDim}, c.init_log_std));
+  bounds_ = register_buffer(
+      "bounds", torch::tensor({c.dynamics.max_accel_mps2, c.dynamics.max_yaw_rate_radps}, torch::kFloat32));
+}
+
+torch::Tensor ImapNetImpl::zero_hidden(long batch, long agents) const {
+  return torch::zeros({batch, agents, config_.hidden});
+}
+
+torch::Tensor ImapNetImpl::agent_features(const torch::Tensor& s, const torch::Tensor& attr) const {
+  const auto& c = config_;
+  auto pos = s.narrow(-1, 0, 2) / c.position_scale_m;
+  auto head = s.narrow(-1, 2, 2);
+  auto speed = s.narrow(-1, 4, 1) / c.speed_scale_mps;
+  auto size = attr.narrow(-1, 0, 2) / c.size_scale_m;
+  auto type = attr.narrow(-1, 2, kNumAgentTypes);
+  return torch::cat({pos, head, speed, size, type}, -1);
+}
+
+// InterGNN. Linear layers on concatenations [a, b, c] are applied as W_a a + W_b b + W_c c
+// (identical maths) so that the per-node parts are computed once per node, not per edge: the
+// edge tensors [B, A, A, 32] dominate the cost of the whole policy step.
+torch::Tensor ImapNetImpl::inter_gnn(const torch::Tensor& s, const torch::Tensor& feats,
+                                     const torch::Tensor& mask) {
+  const auto& c = config_;
+  const int g = c.gnn_width;
+  const double beta = c.damping;
+  auto n = torch::relu(node_enc_(feats));                               // [B, A, g]
+  auto pos = s.narrow(-1, 0, 2);
+  auto rel = (pos.unsqueeze(1) - pos.unsqueeze(2)) / c.edge_scale_m;   // [B, i, j, 2] = p_j - p_i
+  auto e = torch::relu(edge_enc_(rel));                                 // [B, A, A, g]
+  const auto& we = edge_net_->weight;  // [g, 3g]: columns for n_i, n_j, e_ij
+  const auto& wn = node_net_->weight;  // [g, 2g]: columns for n_j, e_ij
+  auto wmask = mask.unsqueeze(1).unsqueeze(-1);                         // [B, 1, j, 1]
+  auto count = mask.sum(-1).clamp_min(1.0).view({-1, 1, 1});           // [B, 1, 1]
+  for (int it = 0; it < c.gnn_iterations; ++it) {
+    auto ni = torch::matmul(n, we.narrow(1, 0, g).t());
+    auto nj = torch::matmul(n, we.narrow(1, g, g).t());
+    auto e_new = torch::relu(torch::matmul(e, we.narrow(1, 2 * g, g).t()) + ni.unsqueeze(2) +
+                             nj.unsqueeze(1) + edge_net_->bias);
+    e = (1.0 - beta) * e + beta * e_new;
+    auto mj = torch::matmul(n, wn.narrow(1, 0, g).t()).unsqueeze(1);    // [B, 1, j, g]
+    auto msg = torch::relu(torch::matmul(e, wn.narrow(1, g, g).t()) + mj + node_net_->bias);
+    auto n_new = (msg * wmask).sum(2) / count;                           // mean over valid j
+    n = (1.0 - beta) * n + beta * n_new;
+  }
+  return torch::relu(gnn_dec_(n));                                      // [B, A, embed]
+}
+
+// Hand-written rather than torch::nn::MultiheadAttention: it keeps the [B, A, ...] layout
+// (the 1.13 C++ module is sequence-first) and the exact key-mask semantics we test.
+torch::Tensor ImapNetImpl::intent_attention(const torch::Tensor& h, const torch::Tensor& mask) {
+  const auto& c = config_;
+  const long b = h.size(0), a = h.size(1), heads = c.intent_heads, d = c.embed / c.intent_heads;
+  auto qkv = intent_qkv_(h).view({b, a, 3, heads, d}).permute({2, 0, 3, 1, 4});  // [3, B, H, A, d]
+  auto q = qkv[0], k = qkv[1], v = qkv[2];
+  auto logits = torch::matmul(q, k.transpose(-1, -2)) / std::sqrt(static_cast<double>(d));
+  logits = logits + logit_bias(mask).view({b, 1, 1, a});
+  auto w = torch::softmax(logits, -1);
+  auto out = torch::matmul(w, v).permute({0, 2, 1, 3}).reshape({b, a, c.embed});
+  return intent_out_(out);
+}
+
+MapEncoding ImapNetImpl::encode_map(const torch::Tensor& points, const torch::Tensor& point_mask) {
+  MapEncoding enc;
+  if (config_.variant != Variant::kMap) return enc;
+  IMAPSIM_CHECK(points.dim() == 4 && points.size(-1) == kMapPointDim, "map points shape ", points.sizes());
+  const auto& c = config_;
+  auto pm = point_mask.unsqueeze(-1);  // [B, L, P, 1]
+  auto xy = points.narrow(-1, 0, 2) / c.position_scale_m;
+  auto x = torch::cat({xy, points.narrow(-1, 2, kMapPointDim - 2)}, -1) * pm;
+  // After ReLU every value is >= 0, so zeroing padded points before the max-pool leaves the
+  // pool unchanged: padded points change nothing (and an empty polyline pools to 0).
+  auto layer = [&](torch::nn::Linear& lin, torch::nn::LayerNorm& ln, const torch::Tensor& in) {
+    auto y = torch::relu(ln(lin(in))) * pm;
+    auto pool = std::get<0>(y.max(2, true)).expand_as(y);
+    return torch::cat({y, pool}, -1) * pm;
+  };
+  x = layer(sub1_, sub_ln1_, x);
+  x = layer(sub2_, sub_ln2_, x);
+  x = layer(sub3_, sub_ln3_, x);
+  auto poly = std::get<0>(x.max(2));                                   // [B, L, embed]
+  auto poly_mask = (point_mask.sum(-1) > 0).to(points.scalar_type());  // [B, L]
+  // VectorNet global interaction graph: one self-attention layer over the polylines (with a
+  // residual connection, which trains faster here).
+  auto qkv = global_qkv_(poly).chunk(3, -1);
+  auto logits = torch::matmul(qkv[0], qkv[1].transpose(-1, -2)) / std::sqrt(static_cast<double>(c.embed));
+  logits = logits + logit_bias(poly_mask).unsqueeze(1);
+  auto glob = poly + torch::matmul(torch::softmax(logits, -1), qkv[2]);
+  enc.embedding = glob * poly_mask.unsqueeze(-1);
+  enc.mask = poly_mask;
+  return enc;
+}
+
+torch::Tensor ImapNetImpl::map_attention(const torch::Tensor& query, const MapEncoding& map) {
+  const auto& c = config_;
+  auto q = map_q_(query);                                    // [B, A, e]
+  auto k = map_k_(map.embedding), v = map_v_(map.embedding);  // [B, L, e]
+  auto logits = torch::matmul(q, k.transpose(-1, -2)) / std::sqrt(static_cast<double>(c.embed));
+  logits = logits + logit_bias(map.mask).unsqueeze(1);
+  auto out = torch::matmul(torch::softmax(logits, -1), v);
+  auto any = (map.mask.sum(-1) > 0).to(out.scalar_type()).view({-1, 1, 1});  // no map: zeros
+  return out * any;
+}
+
+PolicyStep ImapNetImpl::step(const torch::Tensor& states, const torch::Tensor& attr,
+                             const torch::Tensor& mask, const torch::Tensor& hidden,
+                             const MapEncoding& map) {
+  const auto& c = config_;
+  const long b = states.size(0), a = states.size(1);
+  // Masked agents enter as zeros, so nothing about them (not even a -10000 filler) leaks.
+  auto m = mask.unsqueeze(-1);
+  auto s = states * m;
+  auto feats = agent_features(s, attr) * m;
+  torch::Tensor input;
+  if (c.variant == Variant::kNoInteract) {
+    input = torch::relu(solo2_(torch::relu(solo1_(feats))));
+  } else {
+    auto inter = inter_gnn(s, feats, mask);
+    auto intent = intent_attention(hidden, mask);
+    torch::Tensor mapped;
+    if (c.variant == Variant::kMap && map.embedding.defined())
+      mapped = map_attention(inter, map);
+    else
+      mapped = torch::zeros_like(inter);
+    input = torch::cat({inter, intent, mapped}, -1);
+  }
+  auto h_new = gru_(input.reshape({b * a, 3 * c.embed}), hidden.reshape({b * a, c.hidden}))
+                   .view({b, a, c.hidden});
+  PolicyStep out;
+  out.hidden = torch::where(m > 0.5, h_new, hidden);
+  out.mu = head3_(torch::tanh(head2_(torch::tanh(head1_(out.hidden)))));
+  return out;
+}
+
+torch::Tensor ImapNetImpl::action(const torch::Tensor& mu, ActionMode mode,
+                                  std::optional<torch::Generator> generator) const {
+  if (mode == ActionMode::kMean) return torch::tanh(mu) * bounds_;
+  IMAPSIM_CHECK(generator.has_value(), "sampling mode needs a seeded generator");
+  auto eps = at::randn(mu.sizes(), *generator, mu.options());
+  return torch::tanh(mu + torch::exp(log_std_) * eps) * bounds_;
+}
+
+}  // namespace imapsim::imap

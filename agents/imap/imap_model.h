@@ -1,0 +1,125 @@
+#pragma once
+// The IMAP policy network (paper section 3.2 and appendix B; DESIGN.md section 4):
+//   InterGNN (physical interaction, two damped message-passing iterations)
+//   IntentAttention (16-head dot-product attention over the agents' GRU hidden states)
+//   MapGNN (VectorNet-style polyline encoder, run once per scene) + MapAttention (single head,
+//   queried by the InterGNN output)
+//   -> concatenation (3 x 64 = 192) -> GRU cell (192 -> 64) -> MLP [64, 64, 64, 2] with tanh
+//   -> squashed Gaussian over (accel, yaw rate), scaled to the unicycle bounds.
+// Everything is batched as [B, A, ...] with float masks (1 = real, 0 = padding/invalid); a
+// masked agent or polyline influences no one.
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <torch/torch.h>
+
+#include "env/dynamics.h"
+#include "env/road_graph.h"
+#include "env/scenario.h"
+
+namespace imapsim::imap {
+
+// Ablation variants of the paper's Table 1. kMap is the full model; "+NLLS" is kMap trained
+// with NLLS perturbations (a training option, not a different network).
+//   kNoInteract: no InterGNN, IntentAttention or map. A per-agent encoder (Linear 11->192,
+//                ReLU, Linear 192->192, ReLU) takes their place so the GRU input stays 192.
+//   kInteract:   InterGNN + IntentAttention; the 64 map inputs of the GRU are zeros.
+//   kMap:        InterGNN + IntentAttention + MapGNN/MapAttention.
+enum class Variant { kNoInteract, kInteract, kMap };
+std::string_view to_string(Variant v);
+// Accepts "no_interact", "interact", "map" (and "map_nlls", which sets *nlls to true).
+std::optional<Variant> parse_variant(std::string_view name, bool* nlls = nullptr);
+
+// Per-agent attributes: [length_m, width_m, type one-hot (kNumAgentTypes)].
+inline constexpr int kAgentAttrDim = 2 + kNumAgentTypes;
+// Agent node input: normalised state (5) + attributes.
+inline constexpr int kAgentFeatureDim = 5 + kAgentAttrDim;
+static_assert(kAgentFeatureDim == 11);
+// Traffic-light classes of a map point: stop, caution, go, unknown (all zero: no light).
+inline constexpr int kNumLightClasses = 4;
+// Map point features: [x_m, y_m, ux, uy, light one-hot (4), road type one-hot (7)].
+inline constexpr int kMapPointDim = 4 + kNumLightClasses + kNumRoadTypes;
+static_assert(kMapPointDim == 15);
+
+struct ImapConfig {
+  Variant variant = Variant::kMap;
+  int hidden = 64;        // GRU hidden size (paper: 64)
+  int gnn_width = 32;     // InterGNN node and edge width (N_n: 64 -> 32, N_e: 96 -> 32)
+  int embed = 64;         // width of each of the three GRU inputs (3 x 64 = 192)
+  int intent_heads = 16;  // IntentAttention heads (paper: 16)
+  int gnn_iterations = 2;
+  double damping = 0.5;   // n <- (1 - damping) n + damping n' (Krasnoselskii-Mann mixing)
+  // Input normalisation (features are divided by these; stored in the model header).
+  double position_scale_m = 50.0;
+  double edge_scale_m = 10.0;
+  double speed_scale_mps = 10.0;
+  double size_scale_m = 5.0;
+  double init_log_std = -1.0;  // of the Gaussian before squashing (sampling mode only)
+  DynamicsConfig dynamics;     // action bounds and dt of the unicycle the policy drives
+};
+
+// The map encoded once per scene.
+struct MapEncoding {
+  torch::Tensor embedding;  // [B, L, embed]; empty tensor for variants without map
+  torch::Tensor mask;       // [B, L] float
+};
+
+struct PolicyStep {
+  torch::Tensor mu;      // [B, A, 2] Gaussian mean before squashing
+  torch::Tensor hidden;  // [B, A, hidden] next GRU state (unchanged where the agent is masked)
+};
+
+enum class ActionMode { kMean, kSample };
+
+class ImapNetImpl : public torch::nn::Module {
+ public:
+  explicit ImapNetImpl(const ImapConfig& config);
+
+  const ImapConfig& config() const { return config_; }
+
+  // points [B, L, P, kMapPointDim] in the policy frame (metres), point_mask [B, L, P].
+  // Polylines with no valid point are masked out.
+  MapEncoding encode_map(const torch::Tensor& points, const torch::Tensor& point_mask);
+
+  // One policy step. states [B, A, 5] (metres, m/s), attr [B, A, kAgentAttrDim],
+  // mask [B, A] (1 = agent present at this step), hidden [B, A, hidden].
+  PolicyStep step(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& mask,
+                  const torch::Tensor& hidden, const MapEncoding& map);
+
+  // Squashed Gaussian: mean mode tanh(mu) * bounds; sample mode tanh(mu + std * eps) * bounds
+  // with eps from `generator` (reparametrised, so gradients flow through both).
+  torch::Tensor action(const torch::Tensor& mu, ActionMode mode,
+                       std::optional<torch::Generator> generator = std::nullopt) const;
+
+  torch::Tensor zero_hidden(long batch, long agents) const;
+
+ private:
+  torch::Tensor agent_features(const torch::Tensor& states, const torch::Tensor& attr) const;
+  torch::Tensor inter_gnn(const torch::Tensor& states, const torch::Tensor& feats,
+                          const torch::Tensor& mask);
+  torch::Tensor intent_attention(const torch::Tensor& hidden, const torch::Tensor& mask);
+  torch::Tensor map_attention(const torch::Tensor& query, const MapEncoding& map);
+
+  ImapConfig config_;
+  // no_interact
+  torch::nn::Linear solo1_{nullptr}, solo2_{nullptr};
+  // InterGNN
+  torch::nn::Linear node_enc_{nullptr}, edge_enc_{nullptr}, edge_net_{nullptr}, node_net_{nullptr},
+      gnn_dec_{nullptr};
+  // IntentAttention
+  torch::nn::Linear intent_qkv_{nullptr}, intent_out_{nullptr};
+  // MapGNN (3 subgraph layers + global self-attention) and MapAttention
+  torch::nn::Linear sub1_{nullptr}, sub2_{nullptr}, sub3_{nullptr};
+  torch::nn::LayerNorm sub_ln1_{nullptr}, sub_ln2_{nullptr}, sub_ln3_{nullptr};
+  torch::nn::Linear global_qkv_{nullptr};
+  torch::nn::Linear map_q_{nullptr}, map_k_{nullptr}, map_v_{nullptr};
+  // Recurrent policy
+  torch::nn::GRUCell gru_{nullptr};
+  torch::nn::Linear head1_{nullptr}, head2_{nullptr}, head3_{nullptr};
+  torch::Tensor log_std_;
+  torch::Tensor bounds_;  // [2]: max accel, max yaw rate
+};
+TORCH_MODULE(ImapNet);
+
+}  // namespace imapsim::imap

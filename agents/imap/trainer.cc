@@ -1,0 +1,333 @@
+#include "agents/imap/trainer.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "agents/imap/model_io.h"
+#include "agents/imap/rollout.h"
+#include "agents/imap/torch_unicycle.h"
+#include "env/core/error.h"
+
+namespace imapsim::imap {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path checkpoint_path(const fs::path& out) { return out.string() + ".ckpt"; }
+fs::path csv_path(const fs::path& out) { return out.string() + ".csv"; }
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+torch::Tensor huber(const torch::Tensor& x, double delta) {
+  auto ax = x.abs();
+  return torch::where(ax < delta, 0.5 * x * x, delta * (ax - 0.5 * delta));
+}
+
+// Wrapped heading difference from (cos, sin) pairs: never from unwrapped angles.
+torch::Tensor heading_error(const torch::Tensor& p, const torch::Tensor& t) {
+  auto pc = p.select(-1, kCos), ps = p.select(-1, kSin), tc = t.select(-1, kCos), ts = t.select(-1, kSin);
+  return torch::atan2(ps * tc - pc * ts, pc * tc + ps * ts);
+}
+
+struct Forward {
+  torch::Tensor loss;
+  torch::Tensor pred;    // [B, A, H, 5]
+  torch::Tensor target;  // [B, A, H, 5]
+  torch::Tensor valid;   // [B, A, H] (present at t0 and valid at the step)
+};
+
+Forward forward(ImapNet& net, const SceneTensors& batch, const WindowConfig& w, double delta, double hw) {
+  const int current = w.history_steps;
+  auto enc = encode_history(net, batch, current, w.history_steps);
+  RolloutOptions opt;
+  opt.horizon = w.horizon;
+  auto res = rollout(net, enc, opt);
+  Forward f;
+  f.pred = res.states;
+  f.target = batch.states.narrow(2, current + 1, w.horizon);
+  f.valid = batch.valid.narrow(2, current + 1, w.horizon) * enc.mask.unsqueeze(-1);
+  f.loss = imitation_loss(f.pred, f.target, f.valid, delta, hw);
+  return f;
+}
+
+double lr_at(const TrainConfig& c, long step, long total) {
+  if (step < c.warmup_steps) return c.lr * static_cast<double>(step + 1) / c.warmup_steps;
+  const double span = std::max<long>(1, total - c.warmup_steps);
+  const double x = std::min(1.0, static_cast<double>(step - c.warmup_steps) / span);
+  return c.lr * (c.final_lr_ratio + (1.0 - c.final_lr_ratio) * 0.5 * (1.0 + std::cos(kPi * x)));
+}
+
+std::mt19937_64 derived_rng(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
+  std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                    static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)};
+  return std::mt19937_64(seq);
+}
+
+std::string format_duration(double s) {
+  std::ostringstream o;
+  const long t = static_cast<long>(s + 0.5);
+  if (t >= 3600) o << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t / 60) % 60 << "m";
+  else if (t >= 60) o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
+  else o << t << "s";
+  return o.str();
+}
+
+const char* kCsvHeader =
+    "epoch,step,train_loss,val_loss,val_ade_m,val_fde_m,val_agents,val_ade_moving_m,"
+    "val_fde_moving_m,cv_ade_moving_m,cv_fde_moving_m,val_moving,lr,seconds";
+
+std::string csv_row(const EpochRecord& r) {
+  std::ostringstream o;
+  o << std::setprecision(6) << r.epoch << ',' << r.step << ',' << r.train_loss << ',' << r.val.loss << ','
+    << r.val.ade_m << ',' << r.val.fde_m << ',' << r.val.agents << ',' << r.val.ade_moving_m << ','
+    << r.val.fde_moving_m << ',' << r.val.cv_ade_moving_m << ',' << r.val.cv_fde_moving_m << ','
+    << r.val.moving << ',' << r.lr << ',' << std::setprecision(4) << r.seconds;
+  return o.str();
+}
+
+json to_json(const EpochRecord& r) {
+  return {{"epoch", r.epoch}, {"step", r.step}, {"train_loss", r.train_loss}, {"lr", r.lr},
+          {"seconds", r.seconds}, {"val_loss", r.val.loss}, {"val_ade_m", r.val.ade_m},
+          {"val_fde_m", r.val.fde_m}, {"val_agents", r.val.agents},
+          {"val_ade_moving_m", r.val.ade_moving_m}, {"val_fde_moving_m", r.val.fde_moving_m},
+          {"cv_ade_moving_m", r.val.cv_ade_moving_m}, {"cv_fde_moving_m", r.val.cv_fde_moving_m},
+          {"val_moving", r.val.moving}};
+}
+
+EpochRecord from_json(const json& j) {
+  EpochRecord r;
+  r.epoch = j.at("epoch").get<int>(), r.step = j.at("step").get<long>();
+  r.train_loss = j.at("train_loss").get<double>(), r.lr = j.at("lr").get<double>();
+  r.seconds = j.at("seconds").get<double>();
+  r.val.loss = j.at("val_loss").get<double>(), r.val.ade_m = j.at("val_ade_m").get<double>();
+  r.val.fde_m = j.at("val_fde_m").get<double>(), r.val.agents = j.at("val_agents").get<long>();
+  r.val.ade_moving_m = j.at("val_ade_moving_m").get<double>();
+  r.val.fde_moving_m = j.at("val_fde_moving_m").get<double>();
+  r.val.cv_ade_moving_m = j.at("cv_ade_moving_m").get<double>();
+  r.val.cv_fde_moving_m = j.at("cv_fde_moving_m").get<double>();
+  r.val.moving = j.at("val_moving").get<long>();
+  return r;
+}
+
+void write_csv(const fs::path& path, const std::vector<EpochRecord>& rows) {
+  std::ofstream f(path, std::ios::trunc);
+  if (!f) IMAPSIM_FAIL(path.string(), ": cannot write the training log");
+  f << kCsvHeader << "\n";
+  for (const auto& r : rows) f << csv_row(r) << "\n";
+}
+
+void draw_progress(int epoch, int epochs, long done, long total, double loss, double elapsed_s) {
+  const int width = 30;
+  const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
+  const double eta = done > 0 ? elapsed_s / done * (total - done) : 0.0;
+  std::cerr << "\repoch " << epoch << "/" << epochs << " [" << std::string(filled, '#')
+            << std::string(width - filled, '.') << "] " << done << "/" << total << " loss "
+            << std::fixed << std::setprecision(4) << loss << " ETA " << format_duration(eta) << "   "
+            << std::defaultfloat << std::flush;
+}
+
+}  // namespace
+
+torch::Tensor imitation_loss(const torch::Tensor& pred, const torch::Tensor& target,
+                             const torch::Tensor& valid, double delta, double hw) {
+  // Invalid targets are zero in the tensors; masking the difference (not the value) keeps them
+  // out of the loss and its gradient.
+  auto d = pred.narrow(-1, 0, 2) - target.narrow(-1, 0, 2);
+  auto per = huber(d, delta).sum(-1) + hw * huber(heading_error(pred, target), delta);
+  auto masked = torch::where(valid > 0.5, per, torch::zeros_like(per));
+  return masked.sum() / valid.sum().clamp_min(1.0);
+}
+
+EvalStats evaluate(ImapNet& net, const WindowDataset& data, int batch_size, double delta, double hw) {
+  torch::NoGradGuard no_grad;
+  const auto& w = data.config();
+  EvalStats st;
+  double loss_sum = 0.0, loss_n = 0.0;
+  double ade = 0, fde = 0, adem = 0, fdem = 0, cvade = 0, cvfde = 0;
+  std::vector<std::size_t> idx;
+  for (std::size_t start = 0; start < data.size(); start += batch_size) {
+    idx.clear();
+    for (std::size_t i = start; i < std::min(data.size(), start + batch_size); ++i) idx.push_back(i);
+    const SceneTensors batch = data.batch(idx);
+    const Forward f = forward(net, batch, w, delta, hw);
+    const double n = f.valid.sum().item<double>();
+    loss_sum += f.loss.item<double>() * n, loss_n += n;
+    auto dist = (f.pred.narrow(-1, 0, 2) - f.target.narrow(-1, 0, 2)).norm(2, -1);  // [B, A, H]
+    // Constant speed and heading from t0 (the unicycle with zero action).
+    auto s0 = batch.states.select(2, w.history_steps);
+    auto k = torch::arange(1, w.horizon + 1, torch::kFloat32).view({1, 1, -1}) * net->config().dynamics.dt_s;
+    auto cvx = s0.select(-1, kX).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kCos)).unsqueeze(-1);
+    auto cvy = s0.select(-1, kY).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kSin)).unsqueeze(-1);
+    auto cvd = torch::stack({cvx - f.target.select(-1, kX), cvy - f.target.select(-1, kY)}, -1).norm(2, -1);
+    auto v = f.valid;
+    auto nvalid = v.sum(-1);
+    auto ade_agent = (dist * v).sum(-1) / nvalid.clamp_min(1.0);
+    auto sel = v.select(-1, w.horizon - 1) > 0.5;  // valid at the last step
+    auto full = nvalid > w.horizon - 0.5;
+    auto vehicle = batch.attr.select(-1, 2 + static_cast<int>(AgentType::kVehicle)) > 0.5;
+    auto moving = full.logical_and(vehicle).logical_and(s0.select(-1, kSpeed) > 1.0)
+                      .logical_and(batch.valid.select(2, w.history_steps) > 0.5);
+    st.agents += sel.sum().item<long>();
+    ade += ade_agent.masked_select(sel).sum().item<double>();
+    fde += dist.select(-1, w.horizon - 1).masked_select(sel).sum().item<double>();
+    st.moving += moving.sum().item<long>();
+    adem += ade_agent.masked_select(moving).sum().item<double>();
+    fdem += dist.select(-1, w.horizon - 1).masked_select(moving).sum().item<double>();
+    cvade += cvd.mean(-1).masked_select(moving).sum().item<double>();
+    cvfde += cvd.select(-1, w.horizon - 1).masked_select(moving).sum().item<double>();
+  }
+  st.loss = loss_n > 0 ? loss_sum / loss_n : 0.0;
+  if (st.agents > 0) st.ade_m = ade / st.agents, st.fde_m = fde / st.agents;
+  if (st.moving > 0) {
+    st.ade_moving_m = adem / st.moving, st.fde_moving_m = fdem / st.moving;
+    st.cv_ade_moving_m = cvade / st.moving, st.cv_fde_moving_m = cvfde / st.moving;
+  }
+  return st;
+}
+
+TrainResult train_imap(const TrainConfig& c, const WindowDataset& train, const WindowDataset& val,
+                       std::ostream* log) {
+  if (c.out.empty()) IMAPSIM_FAIL("train: no output path (--out)");
+  if (train.size() == 0) IMAPSIM_FAIL("train: the training data holds no window with a 3 s future");
+  if (val.size() == 0) IMAPSIM_FAIL("train: the validation data holds no window with a 3 s future");
+  if (c.batch_size < 1 || c.epochs < 1) IMAPSIM_FAIL("train: batch size ", c.batch_size, " and epochs ", c.epochs, " must be >= 1");
+  if (c.threads < 1) IMAPSIM_FAIL("train: --threads ", c.threads, " must be >= 1");
+  if (!c.resume && !c.force && (fs::exists(c.out) || fs::exists(checkpoint_path(c.out))))
+    IMAPSIM_FAIL(c.out.string(), ": model file already exists; pass --force to overwrite it or --resume to continue");
+  torch::set_num_threads(c.threads);
+  // LibTorch initialises parameters from its global generator: seed it right before building.
+  torch::manual_seed(c.seed);
+  TrainResult result;
+  result.net = ImapNet(c.model);
+  ImapNet& net = result.net;
+  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(c.lr));
+
+  const long per_epoch_all = static_cast<long>((train.size() + c.batch_size - 1) / c.batch_size);
+  const long per_epoch = c.steps_per_epoch > 0 ? std::min<long>(c.steps_per_epoch, per_epoch_all) : per_epoch_all;
+  const long total = per_epoch * c.epochs;
+  int first_epoch = 1;
+  long step = 0;
+  double best_fde = std::numeric_limits<double>::infinity();
+  if (c.resume) {
+    torch::serialize::InputArchive ar;
+    try {
+      ar.load_from(c.resume->string());
+    } catch (const c10::Error& e) {
+      IMAPSIM_FAIL(c.resume->string(), ": cannot read checkpoint (", e.what_without_backtrace(), ")");
+    }
+    c10::IValue state;
+    if (!ar.try_read("train_state", state) || !state.isString())
+      IMAPSIM_FAIL(c.resume->string(), ": not an imapsim training checkpoint");
+    const json st = json::parse(state.toStringRef());
+    ImapConfig saved;
+    WindowConfig saved_window;
+    parse_header_json(st.at("header").dump(), c.resume->string(), &saved, &saved_window, nullptr);
+    if (saved.variant != c.model.variant)
+      IMAPSIM_FAIL(c.resume->string(), ": checkpoint variant '", to_string(saved.variant), "' differs from --variant '",
+                   to_string(c.model.variant), "'");
+    torch::serialize::InputArchive model_ar, opt_ar;
+    ar.read("model", model_ar), ar.read("optimizer", opt_ar);
+    net->load(model_ar);
+    opt.load(opt_ar);
+    step = st.at("step").get<long>();
+    first_epoch = st.at("epoch").get<int>() + 1;
+    best_fde = st.at("best_fde").get<double>();
+    result.best_epoch = st.at("best_epoch").get<int>();
+    for (const auto& r : st.at("history")) result.epochs.push_back(from_json(r));
+  }
+
+  AugmentConfig aug = c.augment;
+  if (c.nlls && aug.nlls_probability <= 0.0) aug.nlls_probability = 0.1;
+  if (!c.nlls) aug.nlls_probability = 0.0;
+  const auto t_start = std::chrono::steady_clock::now();
+  for (int epoch = first_epoch; epoch <= c.epochs; ++epoch) {
+    const auto t_epoch = std::chrono::steady_clock::now();
+    std::vector<std::size_t> order(train.size());
+    std::iota(order.begin(), order.end(), 0);
+    auto shuffle_rng = derived_rng(c.seed, static_cast<std::uint64_t>(epoch), 0);
+    std::shuffle(order.begin(), order.end(), shuffle_rng);
+    net->train();
+    double loss_sum = 0.0;
+    double lr = c.lr;
+    for (long bi = 0; bi < per_epoch; ++bi) {
+      const std::size_t from = static_cast<std::size_t>(bi) * c.batch_size;
+      const std::size_t to = std::min(order.size(), from + c.batch_size);
+      std::span<const std::size_t> idx(order.data() + from, to - from);
+      auto aug_rng = derived_rng(c.seed, static_cast<std::uint64_t>(epoch), static_cast<std::uint64_t>(bi) + 1);
+      const SceneTensors batch = train.batch(idx, &aug_rng, aug);
+      lr = lr_at(c, step, total);
+      for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      opt.zero_grad();
+      const Forward f = forward(net, batch, c.window, c.huber_delta, c.heading_weight);
+      f.loss.backward();
+      torch::nn::utils::clip_grad_norm_(net->parameters(), c.clip_norm);
+      opt.step();
+      ++step;
+      loss_sum += f.loss.item<double>();
+      if (c.progress)
+        draw_progress(epoch, c.epochs, bi + 1, per_epoch, loss_sum / (bi + 1),
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count());
+    }
+    if (c.progress) std::cerr << "\n";
+    net->eval();
+    EpochRecord rec;
+    rec.epoch = epoch, rec.step = step, rec.lr = lr, rec.train_loss = loss_sum / std::max<long>(1, per_epoch);
+    rec.val = evaluate(net, val, c.batch_size, c.huber_delta, c.heading_weight);
+    rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count();
+    result.epochs.push_back(rec);
+    const bool best = rec.val.fde_m < best_fde;
+    if (best) {
+      best_fde = rec.val.fde_m, result.best_epoch = epoch;
+      json record = json::parse(c.record_json.empty() ? "{}" : c.record_json);
+      record["epoch"] = epoch, record["seed"] = c.seed, record["nlls"] = c.nlls;
+      record["val"] = to_json(rec);
+      save_model(c.out, net, c.window, record.dump());
+    }
+    // Checkpoint after the epoch: model, optimizer (with Adam's moments and step counts) and
+    // the history; the data order and augmentation derive from (seed, epoch, batch), so a
+    // resumed run continues exactly as an uninterrupted one.
+    {
+      torch::serialize::OutputArchive ar, model_ar, opt_ar;
+      net->save(model_ar);
+      opt.save(opt_ar);
+      ar.write("model", model_ar);
+      ar.write("optimizer", opt_ar);
+      json st;
+      st["header"] = json::parse(header_json(c.model, c.window, "{}"));
+      st["epoch"] = epoch, st["step"] = step, st["best_fde"] = best_fde, st["best_epoch"] = result.best_epoch;
+      st["history"] = json::array();
+      for (const auto& r : result.epochs) st["history"].push_back(to_json(r));
+      ar.write("train_state", c10::IValue(st.dump()));
+      const fs::path ck = checkpoint_path(c.out), tmp = ck.string() + ".tmp";
+      ar.save_to(tmp.string());
+      fs::rename(tmp, ck);
+    }
+    write_csv(csv_path(c.out), result.epochs);
+    if (log) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const int done = epoch - first_epoch + 1;
+      *log << "epoch " << epoch << "/" << c.epochs << " loss " << std::setprecision(4) << rec.train_loss
+           << " val loss " << rec.val.loss << " ADE " << rec.val.ade_m << " FDE " << rec.val.fde_m
+           << " | moving vehicles (" << rec.val.moving << ") ADE " << rec.val.ade_moving_m << " FDE "
+           << rec.val.fde_moving_m << " (CV " << rec.val.cv_ade_moving_m << " / " << rec.val.cv_fde_moving_m
+           << ") " << format_duration(rec.seconds) << (best ? " *best" : "") << " ETA "
+           << format_duration(elapsed / done * (c.epochs - epoch)) << std::endl;
+    }
+    if (c.stop_after_epoch > 0 && epoch >= c.stop_after_epoch) break;
+  }
+  return result;
+}
+
+}  // namespace imapsim::imap

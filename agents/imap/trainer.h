@@ -1,0 +1,87 @@
+#pragma once
+// Model-based imitation learning of the IMAP policy (paper section 3.1, appendix C): BPTT
+// through the differentiable unicycle over a teacher-forced history and a closed-loop rollout,
+// Huber loss on positions and heading (no speed loss), masked by validity; Adam with linear
+// warm-up, cosine decay and gradient-norm clipping; a validation pass per epoch; the best model
+// kept at `out`, a resumable checkpoint at `out`.ckpt and a CSV log at `out`.csv.
+#include <cstdint>
+#include <filesystem>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agents/imap/dataset.h"
+#include "agents/imap/imap_model.h"
+
+namespace imapsim::imap {
+
+struct TrainConfig {
+  ImapConfig model;          // variant and sizes of the network
+  bool nlls = false;         // map_nlls: NLLS-perturbed windows during training
+  WindowConfig window;
+  AugmentConfig augment = AugmentConfig::paper(false);
+  int epochs = 10;
+  int batch_size = 32;
+  int steps_per_epoch = 0;   // 0: every training window once per epoch
+  double lr = 2e-3;          // DESIGN: 2e-3 with warm-up + cosine worked, 5e-4 was too slow
+  int warmup_steps = 100;
+  double final_lr_ratio = 0.05;
+  double clip_norm = 1.0;
+  double huber_delta = 1.0;  // metres for positions, radians for heading
+  double heading_weight = 1.0;
+  std::uint64_t seed = 0;
+  int threads = 1;           // torch intra-op threads (DESIGN: one was fastest)
+  std::filesystem::path out;                   // best model; also out.ckpt and out.csv
+  std::optional<std::filesystem::path> resume; // a checkpoint written by an earlier run
+  bool force = false;        // allow overwriting an existing model at `out`
+  int stop_after_epoch = 0;  // > 0: return after this epoch (schedule still spans `epochs`)
+  bool progress = false;     // draw a progress bar with ETA on stderr
+  std::string record_json = "{}";  // extra fields for the model's training record
+};
+
+// Prediction quality on windows: ADE/FDE over the rollout horizon.
+struct EvalStats {
+  double loss = 0.0;
+  double ade_m = 0.0, fde_m = 0.0;                // agents present at t0 and valid at the last step
+  long agents = 0;
+  double ade_moving_m = 0.0, fde_moving_m = 0.0;  // vehicles valid over the whole window, > 1 m/s at t0
+  double cv_ade_moving_m = 0.0, cv_fde_moving_m = 0.0;  // constant speed and heading, same agents
+  long moving = 0;
+};
+
+struct EpochRecord {
+  int epoch = 0;
+  long step = 0;
+  double train_loss = 0.0;
+  double lr = 0.0;
+  double seconds = 0.0;
+  EvalStats val;
+};
+
+struct TrainResult {
+  std::vector<EpochRecord> epochs;
+  int best_epoch = -1;
+  ImapNet net{nullptr};  // parameters after the last epoch
+};
+
+// Masked imitation loss: mean over valid (agent, step) of Huber(dx) + Huber(dy) +
+// heading_weight * Huber(wrapped heading error). pred/target [B, A, H, 5], valid [B, A, H].
+torch::Tensor imitation_loss(const torch::Tensor& pred, const torch::Tensor& target,
+                             const torch::Tensor& valid, double huber_delta, double heading_weight);
+
+// Rolls out every window of `data` (no augmentation, mean actions) and measures it.
+EvalStats evaluate(ImapNet& net, const WindowDataset& data, int batch_size, double huber_delta = 1.0,
+                   double heading_weight = 1.0);
+
+// Trains (or resumes). Refuses to overwrite an existing `out` without force (unless resuming
+// from it). Deterministic for a seed and thread count; a resumed run equals the uninterrupted
+// one. `log` receives one line per epoch (may be null).
+TrainResult train_imap(const TrainConfig& config, const WindowDataset& train, const WindowDataset& val,
+                       std::ostream* log);
+
+// Paths of the side files written next to the model.
+std::filesystem::path checkpoint_path(const std::filesystem::path& out);
+std::filesystem::path csv_path(const std::filesystem::path& out);
+
+}  // namespace imapsim::imap

@@ -1,0 +1,9 @@
+imapsim_test(imap_model_test
+  SOURCES torch_unicycle_test.cc imap_model_test.cc rollout_test.cc
+  DEPS imapsim_imap)
+imapsim_test(imap_data_test
+  SOURCES dataset_test.cc nlls_test.cc
+  DEPS imapsim_imap)
+imapsim_test(imap_trainer_test
+  SOURCES trainer_test.cc model_io_test.cc
+  DEPS imapsim_imap)

@@ -1,0 +1,63 @@
+#include "agents/imap/torch_unicycle.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace imapsim::imap {
+namespace {
+
+// Same actions, 50 steps: the torch unicycle reproduces env/dynamics step_unicycle.
+void check_equivalence(torch::Dtype dtype, double tol) {
+  DynamicsConfig cfg;
+  std::vector<AgentState> env_states = {AgentState::from_pose({1.0, 2.0}, 0.3, 8.0),
+                                        AgentState::from_pose({-30.0, 5.0}, -2.5, 0.5),
+                                        AgentState::from_pose({10.0, -4.0}, 3.0, 15.0)};
+  auto t = to_tensor(env_states, dtype);
+  for (int k = 0; k < 50; ++k) {
+    std::vector<Action> actions;
+    for (int i = 0; i < 3; ++i)
+      actions.push_back({4.9 * std::sin(0.3 * k + i), 0.99 * std::cos(0.2 * k - i)});  // inside bounds
+    auto at = torch::empty({3, 2}, torch::kFloat64);
+    for (int i = 0; i < 3; ++i) at[i][0] = actions[i].accel_mps2, at[i][1] = actions[i].yaw_rate_radps;
+    for (int i = 0; i < 3; ++i) env_states[i] = step_unicycle(env_states[i], actions[i], cfg);
+    t = unicycle_step(t, at.to(dtype), cfg);
+    const auto got = to_states(t);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(got[i].x_m, env_states[i].x_m, tol) << "step " << k << " agent " << i;
+      EXPECT_NEAR(got[i].y_m, env_states[i].y_m, tol) << "step " << k << " agent " << i;
+      EXPECT_NEAR(got[i].cos_heading, env_states[i].cos_heading, tol);
+      EXPECT_NEAR(got[i].sin_heading, env_states[i].sin_heading, tol);
+      EXPECT_NEAR(got[i].speed_mps, env_states[i].speed_mps, tol);
+    }
+  }
+}
+
+TEST(TorchUnicycle, MatchesEngineOver50StepsInDouble) { check_equivalence(torch::kFloat64, 1e-9); }
+
+TEST(TorchUnicycle, MatchesEngineOver50StepsInFloatTo1e4) { check_equivalence(torch::kFloat32, 1e-4); }
+
+TEST(TorchUnicycle, SpeedClampsAtZeroAndHasGradients) {
+  DynamicsConfig cfg;
+  auto s = torch::tensor({{0.0, 0.0, 1.0, 0.0, 0.2}, {0.0, 0.0, 1.0, 0.0, 5.0}}, torch::kFloat64);
+  auto a = torch::tensor({{-5.0, 0.0}, {1.0, 0.5}}, torch::kFloat64).requires_grad_(true);
+  auto n = unicycle_step(s, a, cfg);
+  EXPECT_EQ(n[0][kSpeed].item<double>(), 0.0);  // 0.2 - 0.5 clamps to 0: no reversing
+  EXPECT_NEAR(n[1][kSpeed].item<double>(), 5.1, 1e-12);
+  n.select(-1, kSpeed).sum().backward();
+  EXPECT_EQ(a.grad()[0][0].item<double>(), 0.0);            // clamp active: no gradient
+  EXPECT_NEAR(a.grad()[1][0].item<double>(), cfg.dt_s, 1e-12);  // dv'/dalpha = dt
+}
+
+TEST(TorchUnicycle, BatchedOverLeadingDimensions) {
+  DynamicsConfig cfg;
+  auto s = torch::rand({4, 3, 5}, torch::kFloat64);
+  auto a = torch::rand({4, 3, 2}, torch::kFloat64) - 0.5;
+  auto n = unicycle_step(s, a, cfg);
+  ASSERT_EQ(n.sizes(), s.sizes());
+  auto flat = unicycle_step(s.reshape({12, 5}), a.reshape({12, 2}), cfg);
+  EXPECT_TRUE(torch::equal(flat.reshape({4, 3, 5}), n));
+}
+
+}  // namespace
+}  // namespace imapsim::imap

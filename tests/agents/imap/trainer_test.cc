@@ -1,0 +1,161 @@
+#include "agents/imap/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "agents/imap/model_io.h"
+#include "env/core/error.h"
+#include "tests/support/test_data.h"
+#include "tiny_scenes.h"
+
+namespace imapsim::imap {
+namespace {
+
+namespace fs = std::filesystem;
+
+WindowConfig tiny_window() {
+  WindowConfig w;
+  w.max_agents = 4;
+  w.max_polylines = 6;
+  w.points_per_segment = 5;
+  w.horizon = 10;
+  return w;
+}
+
+struct Data {
+  WindowDataset train, val;
+};
+
+Data tiny_data() {
+  return {WindowDataset(testing::tiny_scenes(3), tiny_window(), 10, 60, 5),
+          WindowDataset(testing::tiny_scenes(2), tiny_window(), 10, 10)};
+}
+
+TrainConfig tiny_config(const fs::path& out, Variant v = Variant::kInteract) {
+  TrainConfig c;
+  c.model.variant = v;
+  c.window = tiny_window();
+  c.epochs = 1;
+  c.batch_size = 4;
+  c.steps_per_epoch = 3;
+  c.warmup_steps = 1;
+  c.seed = 42;
+  c.out = out;
+  return c;
+}
+
+std::vector<torch::Tensor> params_of(ImapNet& net) {
+  std::vector<torch::Tensor> out;
+  for (const auto& p : net->parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
+bool same_params(ImapNet& a, ImapNet& b) {
+  auto pa = params_of(a), pb = params_of(b);
+  if (pa.size() != pb.size()) return false;
+  for (std::size_t i = 0; i < pa.size(); ++i)
+    if (!torch::equal(pa[i], pb[i])) return false;
+  return true;
+}
+
+TEST(Trainer, LossFallsOnATinyProblem) {
+  const auto dir = imapsim::testing::temp_dir();
+  const auto data = tiny_data();
+  auto c = tiny_config(dir / "m.pt", Variant::kMap);
+  c.epochs = 6;
+  c.steps_per_epoch = 4;
+  c.warmup_steps = 2;
+  c.lr = 3e-3;
+  c.augment = AugmentConfig{};  // no augmentation: a clean signal for the check
+  const auto r = train_imap(c, data.train, data.val, nullptr);
+  ASSERT_EQ(r.epochs.size(), 6u);
+  EXPECT_LT(r.epochs.back().train_loss, 0.7 * r.epochs.front().train_loss);
+  EXPECT_LT(r.epochs.back().val.loss, r.epochs.front().val.loss);
+  EXPECT_GT(r.epochs.back().val.agents, 0);
+  EXPECT_TRUE(fs::exists(c.out));
+  EXPECT_TRUE(fs::exists(checkpoint_path(c.out)));
+  // CSV: a header and one row per epoch.
+  std::ifstream csv(csv_path(c.out));
+  std::string line;
+  int lines = 0;
+  while (std::getline(csv, line)) ++lines;
+  EXPECT_EQ(lines, 7);
+}
+
+TEST(Trainer, DeterministicForASeed) {
+  const auto dir = imapsim::testing::temp_dir();
+  const auto data = tiny_data();
+  auto a = train_imap(tiny_config(dir / "a.pt"), data.train, data.val, nullptr);
+  auto b = train_imap(tiny_config(dir / "b.pt"), data.train, data.val, nullptr);
+  EXPECT_TRUE(same_params(a.net, b.net));
+  auto other = tiny_config(dir / "c.pt");
+  other.seed = 43;
+  auto c = train_imap(other, data.train, data.val, nullptr);
+  EXPECT_FALSE(same_params(a.net, c.net));
+}
+
+TEST(Trainer, RefusesToOverwriteWithoutForce) {
+  const auto dir = imapsim::testing::temp_dir();
+  const auto data = tiny_data();
+  const auto out = imapsim::testing::write_file(dir / "existing.pt", "precious");
+  try {
+    train_imap(tiny_config(out), data.train, data.val, nullptr);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("existing.pt"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos);
+  }
+  EXPECT_EQ(imapsim::testing::read_file(out), "precious");
+  auto c = tiny_config(out);
+  c.force = true;
+  train_imap(c, data.train, data.val, nullptr);
+  EXPECT_NE(imapsim::testing::read_file(out), "precious");
+}
+
+TEST(Trainer, ResumedRunEqualsUninterruptedRun) {
+  const auto dir = imapsim::testing::temp_dir();
+  const auto data = tiny_data();
+  auto full = tiny_config(dir / "full.pt");
+  full.epochs = 2;
+  auto whole = train_imap(full, data.train, data.val, nullptr);
+  auto part = tiny_config(dir / "part.pt");
+  part.epochs = 2;
+  part.stop_after_epoch = 1;  // interrupted after epoch 1
+  auto first = train_imap(part, data.train, data.val, nullptr);
+  ASSERT_EQ(first.epochs.size(), 1u);
+  EXPECT_FALSE(same_params(whole.net, first.net));
+  auto rest = tiny_config(dir / "part.pt");
+  rest.epochs = 2;
+  rest.resume = checkpoint_path(rest.out);
+  auto second = train_imap(rest, data.train, data.val, nullptr);
+  ASSERT_EQ(second.epochs.size(), 2u);
+  EXPECT_EQ(second.epochs[1].epoch, 2);
+  EXPECT_TRUE(same_params(whole.net, second.net));
+  EXPECT_EQ(second.epochs[1].val.loss, whole.epochs[1].val.loss);
+  // A checkpoint of another variant is refused.
+  auto wrong = rest;
+  wrong.model.variant = Variant::kMap;
+  EXPECT_THROW(train_imap(wrong, data.train, data.val, nullptr), Error);
+}
+
+TEST(Trainer, ImitationLossIgnoresInvalidSamples) {
+  auto pred = torch::zeros({1, 2, 3, 5});
+  pred.select(-1, 2).fill_(1.0);
+  auto target = pred.clone();
+  target[0][1] = torch::tensor({-10000.0f, -10000.0f, 0.0f, 1.0f, 0.0f});
+  auto valid = torch::ones({1, 2, 3});
+  valid[0][1].zero_();
+  EXPECT_EQ(imitation_loss(pred, target, valid, 1.0, 1.0).item<float>(), 0.0f);
+  // Heading error is wrapped: +179 deg vs -179 deg is 2 deg apart, not 358.
+  auto p = torch::zeros({1, 1, 1, 5}), t = torch::zeros({1, 1, 1, 5});
+  const double a = 179.0 * M_PI / 180.0;
+  p[0][0][0][2] = std::cos(a), p[0][0][0][3] = std::sin(a);
+  t[0][0][0][2] = std::cos(-a), t[0][0][0][3] = std::sin(-a);
+  const double err = 2.0 * M_PI / 180.0;
+  EXPECT_NEAR(imitation_loss(p, t, torch::ones({1, 1, 1}), 1.0, 1.0).item<float>(), 0.5 * err * err, 1e-6);
+}
+
+}  // namespace
+}  // namespace imapsim::imap
