@@ -46,6 +46,7 @@ int run_render(const RenderCliOptions& o) {
   ro.show_ids = o.ids;
   ro.camera = o.whole_scene ? CameraMode::kWholeScene : CameraMode::kFollowEgo;
   ro.view_radius_m = o.radius_m;
+  ro.msaa_samples = 4;  // one still: smooth box edges are worth the extra milliseconds
   validate(ro);  // before loading: a bad option should not cost a file read
   if (o.future_s < 0.0) IMAPSIM_FAIL("--future ", o.future_s, " must not be negative");
   prepare_output_file(o.png, o.force);

@@ -55,17 +55,25 @@ class MeshWriter {
 
   // A polyline of `width` pixels with mitred joins (a miter longer than 2 half-widths is cut
   // back, which leaves a small notch at very sharp turns: invisible at these widths).
+  // Anti-aliasing without multisampling: a one-pixel band on each side fades the alpha to 0
+  // (vertex colours interpolate it), the way vector renderers feather hairlines. It costs a
+  // few more triangles instead of 4x the pixels.
   void polyline(const std::vector<Vec2>& p, double width, Rgba col, bool closed = false) {
     const std::size_t n = p.size();
     if (n < 2 || !visible(p, width)) return;
-    const double hw = 0.5 * width;
+    // Lines thinner than a pixel are drawn one pixel wide at proportionally lower alpha.
+    Rgba core = col;
+    if (width < 1.0) core.a = static_cast<std::uint8_t>(std::lround(core.a * width)), width = 1.0;
+    const double inner = 0.5 * width - 0.5, outer = 0.5 * width + 0.5;
+    Rgba clear = core;
+    clear.a = 0;
     auto normal = [&](std::size_t i, std::size_t j) -> Vec2 {
       const Vec2 d = p[j] - p[i];
       const double len = d.norm();
       if (len < 1e-9) return {0, 0};
       return {-d.y / len, d.x / len};
     };
-    offsets_.resize(n);
+    offsets_.resize(n);  // miter direction scaled for a half-width of 1
     for (std::size_t i = 0; i < n; ++i) {
       const bool has_prev = closed || i > 0, has_next = closed || i + 1 < n;
       const Vec2 n0 = has_prev ? normal((i + n - 1) % n, i) : Vec2{};
@@ -73,20 +81,31 @@ class MeshWriter {
       Vec2 m = n0 + n1;
       const double mlen = m.norm();
       if (mlen < 1e-9) {
-        offsets_[i] = hw * (has_next ? n1 : n0);
+        offsets_[i] = has_next && n1.norm() > 0 ? n1 : n0;
         continue;
       }
       m = (1.0 / mlen) * m;
       const Vec2 ref = has_next && n1.norm() > 0 ? n1 : n0;
       const double cosang = std::max(m.dot(ref), 0.5);  // miter limit 2
-      offsets_[i] = (hw / cosang) * m;
+      offsets_[i] = (1.0 / cosang) * m;
     }
     const std::size_t segments = closed ? n : n - 1;
     for (std::size_t s = 0; s < segments; ++s) {
       const std::size_t i = s, j = (s + 1) % n;
       if ((p[j] - p[i]).norm() < 1e-9) continue;
-      quad(p[i] + offsets_[i], p[j] + offsets_[j], p[j] - offsets_[j], p[i] - offsets_[i], col);
+      const Vec2 oi = offsets_[i], oj = offsets_[j];
+      if (inner > 0)
+        quad(p[i] + inner * oi, p[j] + inner * oj, p[j] - inner * oj, p[i] - inner * oi, core);
+      // Feather bands: alpha `core` on the inner edge, 0 on the outer one.
+      gradient_quad(p[i] + inner * oi, p[j] + inner * oj, p[j] + outer * oj, p[i] + outer * oi, core, clear);
+      gradient_quad(p[i] - inner * oi, p[j] - inner * oj, p[j] - outer * oj, p[i] - outer * oi, core, clear);
     }
+  }
+
+  // Quad a b c d whose edge a-b has colour `ab` and edge c-d colour `cd`.
+  void gradient_quad(Vec2 a, Vec2 b, Vec2 c, Vec2 d, Rgba ab, Rgba cd) {
+    vertex(a, ab), vertex(b, ab), vertex(c, cd);
+    vertex(a, ab), vertex(c, cd), vertex(d, cd);
   }
 
   // Dashes of dash_px on, gap_px off along the polyline.
@@ -149,6 +168,27 @@ class MeshWriter {
   int width_, height_;
   std::vector<Vec2> offsets_;
 };
+
+// Drops points that lie within `tolerance_px` of the chord between their kept neighbours.
+// WOMD samples roads every ~0.5 m, a few pixels apart at these scales, so straight stretches
+// shrink to a handful of segments (several times fewer triangles, same picture).
+void simplify(std::vector<Vec2>& p, double tolerance_px) {
+  if (p.size() < 3) return;
+  std::size_t out = 1, anchor = 0;
+  for (std::size_t j = 2; j < p.size(); ++j) {
+    const Vec2 d = p[j] - p[anchor];
+    const double len = d.norm();
+    bool keep_previous = j - anchor > 64 || len < 1e-9;
+    for (std::size_t k = anchor + 1; k < j && !keep_previous; ++k)
+      keep_previous = std::abs(d.cross(p[k] - p[anchor])) > tolerance_px * len;
+    if (keep_previous) {
+      anchor = j - 1;
+      p[out++] = p[anchor];
+    }
+  }
+  p[out++] = p.back();
+  p.resize(out);
+}
 
 std::array<Vec2, 4> box_corners(const OrientedBox& b) {  // front-left, front-right, rear-right, rear-left
   const Vec2 f{b.cos_heading * 0.5 * b.length_m, b.sin_heading * 0.5 * b.length_m};
@@ -252,6 +292,8 @@ void build_frame_mesh(const SceneDrawing& scene, const RenderOptions& o, FrameMe
     for (const RoadDrawing& r : scene.roads) {
       if (r.type != type) continue;
       to_px(r.points_m);
+      if (!out.visible(px, 4 * u)) continue;
+      if (!closed) simplify(px, 0.2);
       out.polyline(px, std::max(1.0, st.width_px * u), rgba(st.colour, st.alpha), closed && px.size() >= 3);
     }
   }
@@ -264,7 +306,9 @@ void build_frame_mesh(const SceneDrawing& scene, const RenderOptions& o, FrameMe
     std::vector<Vec2> oct;
     for (int k = 0; k < 8; ++k)
       oct.push_back(c + rad * Vec2{std::cos((k + 0.5) * kPi / 4), std::sin((k + 0.5) * kPi / 4)});
-    if (out.visible(oct, 0)) out.fan(oct, rgba(stop.colour));
+    if (!out.visible(oct, 0)) continue;
+    out.fan(oct, rgba(stop.colour));
+    out.polyline(oct, 1.0, rgba(stop.colour), true);  // soft edge
   }
 
   // Overlays: faint samples first so plans and predictions stay readable on top.

@@ -168,20 +168,29 @@ TEST(OsmesaRenderer, SameSceneTwiceGivesIdenticalBytes) {
   EXPECT_GT(drawn, 10000);
 }
 
-TEST(OsmesaRenderer, AntiAliasingGivesIntermediateShades) {
-  SceneDrawing scene = one_agent_scene({0.0, 0.0}, 0.3);
-  OsmesaRenderer r(bare_options());
-  ASSERT_GT(r.msaa_samples(), 1) << "llvmpipe offers multisampling";
-  const RgbImage img = r.render(scene);
-  // A slanted box edge blends fill and background: some pixels are neither.
-  int mixed = 0;
-  const Rgb fill = role_colour("idm");
+// Counts pixels strictly between the road-edge grey and the background: an aliased line has
+// none, an anti-aliased one many along its length.
+int intermediate_greys(const RgbImage& img) {
+  const int edge = road_style(RoadType::kRoadEdge).colour.g, bg = kDefaultBackground.g;
+  int n = 0;
   for (int row = 0; row < img.height; ++row)
     for (int col = 0; col < img.width; ++col) {
       const int g = (img.pixel(row, col) >> 8) & 255;
-      if (g > fill.g + 20 && g < kDefaultBackground.g - 20) ++mixed;
+      n += g > edge + 20 && g < bg - 20;
     }
-  EXPECT_GT(mixed, 20);
+  return n;
+}
+
+TEST(OsmesaRenderer, LinesAreAntiAliasedWithAndWithoutMultisampling) {
+  SceneDrawing scene;
+  scene.ego_position_m = Vec2{0, 0};
+  scene.roads.push_back({RoadType::kRoadEdge, {{-15, -10}, {15, 3}}});  // slanted
+  RenderOptions o = bare_options();
+  EXPECT_GT(intermediate_greys(OsmesaRenderer(o).render(scene)), 150) << "feathered edges";
+  o.msaa_samples = 4;
+  OsmesaRenderer msaa(o);
+  EXPECT_GT(msaa.msaa_samples(), 1) << "llvmpipe offers multisampling";
+  EXPECT_GT(intermediate_greys(msaa.render(scene)), 150);
 }
 
 TEST(OsmesaRenderer, BadOptionsAreErrors) {
