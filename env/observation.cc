@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -75,21 +77,28 @@ BoxSpace action_space(const DynamicsConfig& d) {
   return space;
 }
 
-// Road points bucketed in a uniform grid (compressed rows), so a query touches only the cells
-// within the radius instead of every point of the scene (WOMD scenes have 10k-60k points).
+// Road points bucketed in a uniform grid (compressed rows). A query visits cells in order of
+// their smallest possible distance to the query point and stops once the cells left cannot beat
+// the max_road_points-th nearest point found so far, so it reads about as many points as it
+// keeps instead of every point within the radius (dense WOMD lanes put ~10k points within 80 m).
 struct ObservationBuilder::RoadIndex {
   struct Point {
     Vec2 p;
     Vec2 dir;
     int type;
   };
-  static constexpr double kCell = 10.0;
+  struct CellOffset {
+    int dx, dy;
+    double lower_bound_m;  // distance from anywhere in the centre cell to anywhere in this cell
+  };
+  static constexpr double kCell = 5.0;
   std::vector<Point> points;      // sorted by cell
   std::vector<int> cell_start;    // size nx*ny + 1
+  std::vector<CellOffset> offsets;  // cells within the radius, by lower bound
   double min_x = 0, min_y = 0;
   int nx = 0, ny = 0;
 
-  explicit RoadIndex(const RoadGraph& graph) {
+  RoadIndex(const RoadGraph& graph, double radius_m) {
     std::vector<Point> raw;
     for (const auto& line : graph.polylines()) {
       const auto& pts = line.points_m;
@@ -115,23 +124,80 @@ struct ObservationBuilder::RoadIndex {
     std::vector<int> cell_of(raw.size());
     cell_start.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
     for (std::size_t i = 0; i < raw.size(); ++i) {
-      cell_of[i] = cell(raw[i].p);
+      cell_of[i] = cell_index(cell_x(raw[i].p.x), cell_y(raw[i].p.y));
       ++cell_start[cell_of[i] + 1];
     }
     for (std::size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
     points.resize(raw.size());
     std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < raw.size(); ++i) points[fill[cell_of[i]]++] = raw[i];
+
+    const int k = static_cast<int>(std::ceil(radius_m / kCell)) + 1;
+    for (int dy = -k; dy <= k; ++dy)
+      for (int dx = -k; dx <= k; ++dx) {
+        const double gx = kCell * std::max(0, std::abs(dx) - 1), gy = kCell * std::max(0, std::abs(dy) - 1);
+        const double lb = std::hypot(gx, gy);
+        if (lb <= radius_m) offsets.push_back({dx, dy, lb});
+      }
+    std::stable_sort(offsets.begin(), offsets.end(),
+                     [](const CellOffset& a, const CellOffset& b) { return a.lower_bound_m < b.lower_bound_m; });
   }
-  int cell(Vec2 p) const {
-    const int ix = std::clamp(static_cast<int>((p.x - min_x) / kCell), 0, nx - 1);
-    const int iy = std::clamp(static_cast<int>((p.y - min_y) / kCell), 0, ny - 1);
-    return iy * nx + ix;
+  int cell_x(double x) const { return std::clamp(static_cast<int>((x - min_x) / kCell), 0, nx - 1); }
+  int cell_y(double y) const { return std::clamp(static_cast<int>((y - min_y) / kCell), 0, ny - 1); }
+  int cell_index(int ix, int iy) const { return iy * nx + ix; }
+
+  // Indices of the (at most) `max_points` nearest points within `radius_m` of p, unordered.
+  // Keys pack (float distance^2, index) into one integer: non-negative floats order like their
+  // bit patterns, so selecting on the key selects by distance with ties broken by index.
+  void nearest(Vec2 p, double radius_m, int max_points, std::vector<std::uint64_t>& out) const {
+    out.clear();
+    if (points.empty() || max_points <= 0) return;
+    // Offsets are relative to p's cell; p may lie outside the grid, so unclamped cell coordinates.
+    const int px = static_cast<int>(std::floor((p.x - min_x) / kCell));
+    const int py = static_cast<int>(std::floor((p.y - min_y) / kCell));
+    float cutoff2 = static_cast<float>(radius_m * radius_m);
+    bool tightened = false;
+    for (const CellOffset& o : offsets) {
+      if (o.lower_bound_m * o.lower_bound_m > cutoff2) break;
+      const int ix = px + o.dx, iy = py + o.dy;
+      if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
+      const int c = cell_index(ix, iy);
+      for (int i = cell_start[c]; i < cell_start[c + 1]; ++i) {
+        const double dx = points[i].p.x - p.x, dy = points[i].p.y - p.y;
+        const auto d2 = static_cast<float>(dx * dx + dy * dy);
+        if (d2 <= cutoff2) out.push_back(key(d2, i));
+      }
+      // Once there are enough points, the max_points-th distance bounds what later cells can add.
+      if (!tightened && out.size() >= static_cast<std::size_t>(max_points)) {
+        select(out, max_points);
+        cutoff2 = distance2(out[max_points - 1]);
+        tightened = true;
+      }
+    }
+    select(out, max_points);
+  }
+  static std::uint64_t key(float d2, int index) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &d2, sizeof bits);
+    return (static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(index);
+  }
+  static float distance2(std::uint64_t k) {
+    const auto bits = static_cast<std::uint32_t>(k >> 32);
+    float d2;
+    std::memcpy(&d2, &bits, sizeof d2);
+    return d2;
+  }
+  static int index_of(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
+  static void select(std::vector<std::uint64_t>& keys, int n) {
+    if (static_cast<int>(keys.size()) <= n) return;
+    std::nth_element(keys.begin(), keys.begin() + (n - 1), keys.end());
+    keys.resize(n);
   }
 };
 
 ObservationBuilder::ObservationBuilder(const Scenario& scenario, const ObservationConfig& config)
-    : scenario_(&scenario), config_(config), roads_(std::make_unique<RoadIndex>(scenario.road_graph)) {
+    : scenario_(&scenario), config_(config),
+      roads_(std::make_unique<RoadIndex>(scenario.road_graph, config.road_radius_m)) {
   IMAPSIM_CHECK(config.max_agents >= 0 && config.max_road_points >= 0 && config.lidar_rays >= 0);
 }
 ObservationBuilder::~ObservationBuilder() = default;
@@ -189,39 +255,20 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
   o += c.max_agents * kAgentFeatures;
 
   // Road points within the radius; the nearest max_road_points when there are more.
-  const RoadIndex& r = *roads_;
-  thread_local std::vector<std::pair<double, int>> pts;
-  pts.clear();
-  if (!r.points.empty() && c.max_road_points > 0) {
-    const double rr = c.road_radius_m, rr2 = rr * rr;
-    const int x0 = std::max(0, static_cast<int>(std::floor((me.x_m - rr - r.min_x) / RoadIndex::kCell)));
-    const int x1 = std::min(r.nx - 1, static_cast<int>(std::floor((me.x_m + rr - r.min_x) / RoadIndex::kCell)));
-    const int y0 = std::max(0, static_cast<int>(std::floor((me.y_m - rr - r.min_y) / RoadIndex::kCell)));
-    const int y1 = std::min(r.ny - 1, static_cast<int>(std::floor((me.y_m + rr - r.min_y) / RoadIndex::kCell)));
-    for (int iy = y0; iy <= y1; ++iy) {
-      const int row = iy * r.nx;
-      for (int i = r.cell_start[row + x0]; i < r.cell_start[row + x1 + 1]; ++i) {
-        const double dx = r.points[i].p.x - me.x_m, dy = r.points[i].p.y - me.y_m;
-        const double d2 = dx * dx + dy * dy;
-        if (d2 <= rr2) pts.emplace_back(d2, i);
-      }
-    }
-    if (static_cast<int>(pts.size()) > c.max_road_points)
-      std::nth_element(pts.begin(), pts.begin() + c.max_road_points, pts.end());
-    const std::size_t m = std::min<std::size_t>(pts.size(), c.max_road_points);
-    const auto rrf = static_cast<float>(rr);
-    for (std::size_t n = 0; n < m; ++n) {
-      const auto& q = r.points[pts[n].second];
-      float* p = o + n * kRoadFeatures;
-      const Vec2 rel = frame.point(q.p);
-      const Vec2 dir = frame.vector(q.dir);
-      p[0] = clampf(rel.x, -rrf, rrf);
-      p[1] = clampf(rel.y, -rrf, rrf);
-      p[2] = clampf(dir.x, -1, 1);
-      p[3] = clampf(dir.y, -1, 1);
-      p[4 + q.type] = 1.0f;
-      p[4 + kNumRoadTypes] = 1.0f;
-    }
+  thread_local std::vector<std::uint64_t> pts;
+  roads_->nearest(me.position(), c.road_radius_m, c.max_road_points, pts);
+  const auto rrf = static_cast<float>(c.road_radius_m);
+  for (std::size_t n = 0; n < pts.size(); ++n) {
+    const auto& q = roads_->points[RoadIndex::index_of(pts[n])];
+    float* p = o + n * kRoadFeatures;
+    const Vec2 rel = frame.point(q.p);
+    const Vec2 dir = frame.vector(q.dir);
+    p[0] = clampf(rel.x, -rrf, rrf);
+    p[1] = clampf(rel.y, -rrf, rrf);
+    p[2] = clampf(dir.x, -1, 1);
+    p[3] = clampf(dir.y, -1, 1);
+    p[4 + q.type] = 1.0f;
+    p[4 + kNumRoadTypes] = 1.0f;
   }
   o += c.max_road_points * kRoadFeatures;
 
