@@ -10,18 +10,27 @@
 //   FCL counts touching as intersecting and reports per-contact-point depths; we call a pair
 //   colliding only when the deepest contact point penetrates by more than kTouchToleranceM.
 // - Distances use the GST_INDEP solver: the default libccd one is wrong for some box-box
-//   offsets in FCL 0.7 (FCL issue 508). Signed distances use its GJK/EPA.
+//   offsets in FCL 0.7 (FCL issue 508). A penetration depth is the deepest contact point of
+//   FCL's box-box routine, which is what fcl::distance with enable_signed_distance returns for
+//   GST_INDEP too; we do not call that path because it asserts on touching boxes. Tests check
+//   the depth against the exact 2-D minimum translation distance.
 // - A moved object needs a fresh AABB and the manager's update(), or overlaps are missed;
 //   collide() does not clear its result object, so every narrow-phase call clears it first.
 // - CollisionObject::computeAABB() of a rotated object is the cube around the bounding sphere
 //   of its local AABB, z included: a 5 m car with our z-extent gets an 11 m cube and a 0.5 m
 //   edge segment a 10 m one, which ruins broad-phase pruning (4x slower at 36 agents). We set
-//   the tight AABB of the rotated box ourselves (TightObject::set_box_aabb).
-// - Road edges are one thin box per segment in a static DynamicAABBTree manager. Thin boxes
-//   rather than a BVHModel of vertical triangles because box-box goes through FCL's exact
-//   SAT routine (fast, no iteration, no tolerance of its own), the agent-edge test then uses
-//   the same code path as agent-agent, and the per-segment AABBs let the broad phase prune
-//   to the few segments next to an agent.
+//   the tight AABB of the rotated box ourselves (TightObject::set_box_pose).
+// - Road edges are one thin box per segment. Thin boxes rather than a BVHModel of vertical
+//   triangles because box-box goes through FCL's exact SAT routine (fast, no iteration, no
+//   tolerance of its own) and agent-edge tests then share the agent-agent code path. The
+//   static DynamicAABBTree holds chunks of kSegmentsPerChunk consecutive segments (fewer
+//   leaves to walk); the agents' tree is walked against it (tree-vs-tree, which measured
+//   2.6x cheaper than one query per agent).
+// - Speed: the AABB trees prune to candidate pairs, a 4-axis separation filter drops the
+//   candidates that are clearly apart (see clearly_apart), and FCL's narrow phase decides every
+//   remaining pair. On a WOMD scene with 36 agents one step of update + pairs + offroad is
+//   about 33k instructions, most of it FCL's tree refit, traversal and the narrow phase of the
+//   pairs that really overlap (parked cars across road edges are common in the logs).
 #include "env/collision/collision_checker.h"
 
 #include <algorithm>
@@ -30,7 +39,6 @@
 #include <limits>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
-#include <fcl/broadphase/broadphase_dynamic_AABB_tree_array.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>

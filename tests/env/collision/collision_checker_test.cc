@@ -394,6 +394,25 @@ TEST(CollisionChecker, OffroadWhenCrossingARoadEdge) {
   EXPECT_NEAR(checker.road_edge_distance(4), 4.0, 1e-6);
 }
 
+TEST(CollisionChecker, SkipsRepeatedPointsAndSinglePointEdges) {
+  Polyline repeated = straight_edge(0, 20, 0);  // 40 segments
+  repeated.points_m.insert(repeated.points_m.begin() + 5, repeated.points_m[5]);
+  repeated.points_m.push_back(repeated.points_m.back());  // a zero-length last segment
+  Polyline single;
+  single.type = RoadType::kRoadEdge;
+  single.points_m = {{3, 3}};
+  CollisionChecker checker{RoadGraph({single, repeated})};
+  EXPECT_EQ(checker.num_road_edge_segments(), 40);
+  // Boxes over the start, the middle and the end of the edge: all offroad; one beside it not.
+  const std::vector<OrientedBox> boxes = {make_box(0.2, 0, 0.5, 1, 1), make_box(10, 0, 0, 1, 1),
+                                          make_box(19.9, 0, 0, 1, 1), make_box(3, 3, 0, 1, 1)};
+  checker.update(boxes, std::vector<std::uint8_t>(4, 1));
+  std::vector<std::uint8_t> offroad(4);
+  checker.offroad(offroad);
+  EXPECT_EQ(offroad, (std::vector<std::uint8_t>{1, 1, 1, 0}));
+  EXPECT_NEAR(checker.road_edge_distance(3), 2.5, 1e-6);
+}
+
 TEST(CollisionChecker, RoadEdgeDistancePastThePolylineEnd) {
   CollisionChecker checker{RoadGraph({straight_edge(0, 10, 0)})};
   const std::vector<OrientedBox> boxes = {make_box(-3, 0, 0, 2, 1)};
