@@ -5,11 +5,13 @@
 //   {name, probe(path, first bytes), load_all(spec, options)}
 // load_scenarios() resolves the spec to a path, reads the path's first bytes (none for a
 // directory) and asks each probe in table order; the first that accepts loads the spec. Today:
-//   "womd-json"  GPUDrive/Nocturne WOMD JSON export, plain or gzip (told apart by the gzip magic
-//                bytes 1f 8b), one scene per file.
-// To add a format (e.g. `FILE.tfrecord[:INDEX|@ID]`, l5kit `.zarr` directories): write its
-// probe and load_all in its own folder under env/io/, add one line to kFormats, and link its
-// target into imapsim_io. A spec may carry a selector after the path (":3", "@id"): when the
+//   "womd-json"      GPUDrive/Nocturne WOMD JSON export, plain or gzip (told apart by the gzip
+//                    magic bytes 1f 8b), one scene per file.
+//   "womd-tfrecord"  WOMD Scenario protos in a TFRecord file, FILE[:INDEX|@SCENARIO_ID]
+//                    (env/io/womd_tfrecord).
+//   "lyft-zarr"      Lyft Level 5 l5kit zarr directory, DIR[:SCENE] (env/io/lyft_zarr).
+// To add a format: write its probe and load_all in its own folder under env/io/, add one line
+// to kFormats, and link its target into imapsim_io. A spec may carry a selector after the path (":3", "@id"): when the
 // spec itself does not exist, the part before the last ':' or '@' after the last '/' is probed.
 //
 // WOMD JSON semantics (parse_womd_json):
@@ -23,6 +25,8 @@
 //   steps every number must be finite and plausible (|x|,|y| <= 1e6 m, |v| components <= 1e3
 //   m/s, |heading| <= 1e4 rad); an object valid at some step needs 0 <= length, width <= 100 m
 //   (0 occurs in real WOMD data) and a finite goal. A never-valid object keeps no goal.
+//   JSON itself cannot hold a non-finite number: NaN/Infinity literals and literals that
+//   overflow a double (1e400) are syntax errors wherever they appear, as in nlohmann-json.
 // - roads[] -> RoadGraph polylines, points kept exactly as given (no resampling), id = "id" or
 //   the index; an unknown road type is an error naming it.
 // - tl_states {lane id: {state[], x[], y[], time_index[]}} -> one TrafficLight per key, in file
