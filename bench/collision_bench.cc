@@ -10,8 +10,8 @@
 //   frame; the N agents nearest the ego are replayed from the log, one logged step per
 //   iteration, with presence = validity.
 //   parts=1/2/3 break the 36-agent case down: update only, update + pairs, update + offroad.
-// - RangeSensor/R: one 360-degree scan of R rays from an agent of the real scene, all agents
-//   present (scans per second).
+// - RangeSensorScan/R: one 360-degree scan of R rays (50 m) from the ego of the real scene,
+//   100 agents present (scans per second). RangeSensorUpdate/N: moving N agents' boxes.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -251,6 +251,25 @@ void BM_RangeSensorScan(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 BENCHMARK(BM_RangeSensorScan)->Arg(32)->Arg(128);
+
+// RangeSensor::update for the N agents nearest the ego, replayed from the log (agent-steps/s).
+void BM_RangeSensorUpdate(benchmark::State& state) {
+  const Scenario* scene = real_scene();
+  if (!scene) {
+    state.SkipWithError("no WOMD data (set IMAPSIM_DATA)");
+    return;
+  }
+  const Replay replay = make_replay(*scene, static_cast<int>(state.range(0)));
+  RangeSensor sensor(scene->road_graph, RangeSensorConfig{});
+  std::size_t t = 0, items = 0;
+  for (auto _ : state) {
+    sensor.update(replay.boxes[t], replay.present[t]);
+    items += static_cast<std::size_t>(std::count(replay.present[t].begin(), replay.present[t].end(), 1));
+    t = (t + 1) % replay.boxes.size();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(items));
+}
+BENCHMARK(BM_RangeSensorUpdate)->Arg(36)->Arg(100);
 
 }  // namespace
 }  // namespace imapsim
