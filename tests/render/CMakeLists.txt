@@ -1,7 +1,7 @@
 # Renderer tests run headless (OSMesa): no display or X server is needed.
 imapsim_test(render_test
-  SOURCES osmesa_renderer_test.cc frame_mesh_test.cc bitmap_font_test.cc
+  SOURCES osmesa_renderer_test.cc frame_mesh_test.cc bitmap_font_test.cc lsan_suppressions.cc
   DEPS imapsim_render)
 imapsim_test(render_io_test
-  SOURCES png_io_test.cc mp4_writer_test.cc output_path_test.cc
+  SOURCES png_io_test.cc mp4_writer_test.cc output_path_test.cc lsan_suppressions.cc
   DEPS imapsim_render)
