@@ -111,6 +111,10 @@ Mp4Writer::Mp4Writer(const std::filesystem::path& path, int width, int height, V
   m.codec->framerate = rate;
   m.codec->gop_size = 10 * std::max(1, static_cast<int>(std::lround(o.fps)));
   m.codec->thread_count = o.threads;
+  // Tag the matrix swscale converts with (BT.601, limited range) so that players do not guess
+  // BT.709 for HD sizes and shift the colours.
+  m.codec->colorspace = AVCOL_SPC_SMPTE170M;
+  m.codec->color_range = AVCOL_RANGE_MPEG;
   if (m.format->oformat->flags & AVFMT_GLOBALHEADER) m.codec->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   AVDictionary* opts = nullptr;
   av_dict_set(&opts, "preset", o.preset.c_str(), 0);
