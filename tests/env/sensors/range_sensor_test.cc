@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include "env/core/error.h"
@@ -192,6 +195,94 @@ TEST(RangeSensor, RejectsBadConfigAndSizes) {
   std::vector<double> r(3);
   EXPECT_THROW(sensor.scan({0, 0}, 0, -1, r), ContractError);
   EXPECT_THROW(sensor.update(std::vector<OrientedBox>(2), std::vector<std::uint8_t>(1)), ContractError);
+}
+
+// ---- Brute-force reference: every ray against every segment. ----
+
+// Distance along the unit ray (o, d) to segment [a, b], or +inf when it misses.
+double ray_segment(Vec2 o, Vec2 d, Vec2 a, Vec2 b) {
+  const Vec2 e = b - a, w = a - o;
+  const double denom = d.cross(e);
+  if (std::abs(denom) < 1e-12) return std::numeric_limits<double>::infinity();  // parallel
+  const double t = w.cross(e) / denom, u = w.cross(d) / denom;
+  return t >= 0 && u >= 0 && u <= 1 ? t : std::numeric_limits<double>::infinity();
+}
+
+std::array<Vec2, 4> corners(const OrientedBox& b) {
+  const Vec2 u{b.cos_heading, b.sin_heading}, v{-b.sin_heading, b.cos_heading};
+  const double hl = 0.5 * b.length_m, hw = 0.5 * b.width_m;
+  return {b.center_m + hl * u + hw * v, b.center_m - hl * u + hw * v, b.center_m - hl * u - hw * v,
+          b.center_m + hl * u - hw * v};
+}
+
+bool contains(const OrientedBox& b, Vec2 p) {
+  const Vec2 r = p - b.center_m;
+  return std::abs(r.dot({b.cos_heading, b.sin_heading})) < 0.5 * b.length_m &&
+         std::abs(r.dot({-b.sin_heading, b.cos_heading})) < 0.5 * b.width_m;
+}
+
+TEST(RangeSensor, MatchesBruteForceOnRandomScenes) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> pos(-30, 30), yaw(-kPi, kPi), len(1, 6), wid(0.5, 2.5), step(-3, 3);
+  int hits_agent = 0, hits_edge = 0, misses = 0;
+  for (int scene = 0; scene < 20; ++scene) {
+    // Random wiggly road edges, sampled about every 0.5 m.
+    std::vector<Polyline> lines;
+    for (int k = 0; k < 6; ++k) {
+      std::vector<Vec2> pts = {{pos(rng), pos(rng)}};
+      const double heading = yaw(rng);
+      for (int i = 0; i < 60; ++i)
+        pts.push_back(pts.back() + Vec2{0.5 * std::cos(heading + 0.1 * step(rng)),
+                                        0.5 * std::sin(heading + 0.1 * step(rng))});
+      lines.push_back(polyline(RoadType::kRoadEdge, pts));
+    }
+    const RoadGraph roads(lines);
+    std::vector<OrientedBox> boxes;
+    for (int i = 0; i < 25; ++i) boxes.push_back(make_box(pos(rng), pos(rng), yaw(rng), len(rng), wid(rng)));
+    std::vector<std::uint8_t> present(boxes.size(), 1);
+    present[3] = 0;
+    RangeSensor sensor(roads, rays(90, 40.0));
+    sensor.update(boxes, present);
+    const int self = scene % 25 == 3 ? 4 : scene % 25;
+    const Vec2 origin = boxes[self].center_m;
+    const double heading = yaw(rng);
+    std::vector<double> r(90);
+    std::vector<RayHit> hits(90);
+    sensor.scan(origin, heading, self, r, hits);
+    for (int k = 0; k < 90; ++k) {
+      const double a = heading + sensor.ray_angles_rad()[k];
+      const Vec2 d{std::cos(a), std::sin(a)};
+      double best = 40.0, second = 40.0;
+      RayHit want;
+      auto offer = [&](double t, RayHit what) {
+        if (t < best) {
+          second = best, best = t, want = what;
+        } else if (t < second) {
+          second = t;
+        }
+      };
+      for (int p = 0; p < static_cast<int>(lines.size()); ++p)
+        for (std::size_t i = 0; i + 1 < lines[p].points_m.size(); ++i)
+          offer(ray_segment(origin, d, lines[p].points_m[i], lines[p].points_m[i + 1]), {RayHit::Kind::kRoadEdge, p});
+      for (int b = 0; b < static_cast<int>(boxes.size()); ++b) {
+        if (b == self || !present[b] || contains(boxes[b], origin)) continue;
+        const auto c = corners(boxes[b]);
+        for (int e = 0; e < 4; ++e) offer(ray_segment(origin, d, c[e], c[(e + 1) % 4]), {RayHit::Kind::kAgent, b});
+      }
+      ASSERT_NEAR(r[k], best, 2e-3) << "scene " << scene << " ray " << k;
+      if (want.kind == RayHit::Kind::kNothing) {
+        ++misses;
+        EXPECT_EQ(hits[k].kind, RayHit::Kind::kNothing);
+      } else if (second - best > 1e-2) {  // a clear winner (not a joint or a corner)
+        EXPECT_EQ(hits[k].kind, want.kind) << "scene " << scene << " ray " << k;
+        EXPECT_EQ(hits[k].index, want.index) << "scene " << scene << " ray " << k;
+        (want.kind == RayHit::Kind::kAgent ? hits_agent : hits_edge)++;
+      }
+    }
+  }
+  EXPECT_GT(hits_agent, 100);
+  EXPECT_GT(hits_edge, 100);
+  EXPECT_GT(misses, 20);
 }
 
 TEST(RangeSensor, RepeatedScansAreIdentical) {
