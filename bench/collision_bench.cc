@@ -6,7 +6,7 @@
 // - Synthetic/N: N vehicles driving in the lanes of a road grid (blocks of 80 m, 4 lanes per
 //   road, road edges sampled every 0.5 m like WOMD), moved every step.
 // - RealScene/N: a WOMD training scene (the one with the most agents valid at the current step
-//   among the first files of $IMAPSIM_DATA/womd/train, default ../shared/data) in its ego
+//   among the first files of $IMAPSIM_DATA/womd/train, default <source>/../shared/data) in its ego
 //   frame; the N agents nearest the ego are replayed from the log, one logged step per
 //   iteration, with presence = validity.
 //   parts=1/2/3 break the 36-agent case down: update only, update + pairs, update + offroad.
@@ -120,11 +120,14 @@ BENCHMARK(BM_CollisionSynthetic)->Arg(6)->Arg(36)->Arg(100);
 
 // ---- Real scene. ----
 
+// $IMAPSIM_DATA, else <source>/../shared/data (as the other benchmarks).
 fs::path data_dir() {
-  if (const char* env = std::getenv("IMAPSIM_DATA")) return env;
-  for (fs::path p : {fs::path("../shared/data"), fs::path("../../shared/data"), fs::path("/work/shared/data")})
-    if (fs::exists(p)) return p;
-  return "../shared/data";
+  if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
+#ifdef IMAPSIM_SOURCE_DIR_DEFAULT
+  return fs::path(IMAPSIM_SOURCE_DIR_DEFAULT) / ".." / "shared" / "data";
+#else
+  return fs::path("..") / "shared" / "data";
+#endif
 }
 
 // Loads (once) the scene with the most agents valid at the current step among the first
