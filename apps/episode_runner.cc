@@ -86,7 +86,7 @@ bool EpisodeRunner::step() {
   return true;
 }
 
-EpisodeResult EpisodeRunner::run(std::uint64_t seed, int max_steps, const std::function<void(const Env&)>& on_step) {
+EpisodeResult EpisodeRunner::run(std::uint64_t seed, int max_steps, const std::function<void(Env&)>& on_step) {
   const auto t0 = std::chrono::steady_clock::now();
   reset(seed);
   if (on_step) on_step(env_);

@@ -30,7 +30,7 @@ class EpisodeRunner {
   // One env step (no-op returning false when the episode is over).
   bool step();
   // reset + steps until done; `on_step` (optional) is called after reset and after every step.
-  EpisodeResult run(std::uint64_t seed, int max_steps = -1, const std::function<void(const Env&)>& on_step = {});
+  EpisodeResult run(std::uint64_t seed, int max_steps = -1, const std::function<void(Env&)>& on_step = {});
 
   // Controller name driving each track (as configured).
   const std::vector<std::string>& roles() const { return roles_; }

@@ -36,9 +36,10 @@ void print_metrics_table(std::ostream& out, const EpisodeMetrics& m) {
   row("collisions (pairs, any agent)", std::to_string(m.collisions));
   row("collisions involving simulated", std::to_string(m.collisions_involving_simulated));
   row("collision rate (simulated)", fmt(m.collision_rate));
-  row("offroad (simulated agents)", std::to_string(m.offroad));
+  row("offroad (simulated agents)", m.offroad_defined ? std::to_string(m.offroad) : "n/a (no road edges)");
   row("offroad rate (simulated)", fmt(m.offroad_rate));
-  row("ego collided / offroad", std::string(m.ego_collided ? "yes" : "no") + " / " + (m.ego_offroad ? "yes" : "no"));
+  row("ego collided / offroad", std::string(m.ego_collided ? "yes" : "no") + " / " +
+                                    (!m.offroad_defined ? "n/a" : m.ego_offroad ? "yes" : "no"));
   row("min distance ego-others (m)", fmt(m.min_distance_ego_m));
   row("ego progress (m)", fmt(m.progress_ego_m, 1));
   row("ego progress / logged", fmt(m.progress_ratio_ego));
@@ -58,7 +59,8 @@ std::string metrics_json(const EpisodeMetrics& m, int indent) {
   j["collisions"] = m.collisions;
   j["collisions_involving_simulated"] = m.collisions_involving_simulated;
   j["collision_rate"] = num(m.collision_rate);
-  j["offroad"] = m.offroad;
+  j["offroad"] = m.offroad_defined ? nlohmann::json(m.offroad) : nlohmann::json(nullptr);
+  j["offroad_defined"] = m.offroad_defined;
   j["offroad_rate"] = num(m.offroad_rate);
   j["ego_collided"] = m.ego_collided;
   j["ego_offroad"] = m.ego_offroad;

@@ -75,6 +75,8 @@ void Env::setup() {
       others_.push_back(i);
     }
   }
+  roles_.resize(n);
+  for (int i = 0; i < n; ++i) roles_[i] = assignment_[i].name;
   replayed_.resize(n);
   for (int i = 0; i < n; ++i) replayed_[i] = assignment_[i].name == kLogReplay;
 
@@ -310,6 +312,21 @@ StepResult Env::step(const AgentMap<Action>& actions) {
 }
 
 void Env::close() { closed_ = true; }
+
+void Env::set_renderer(std::unique_ptr<FrameRenderer> renderer) { renderer_ = std::move(renderer); }
+
+SceneDrawing Env::drawing() const {
+  SceneDrawing d = describe_scene(*scenario_, state(), roles_, scenario_->ego_index);
+  d.time_s = (static_cast<int>(history_.size()) - 1) * scenario_->dt_s;
+  return d;
+}
+
+RgbImage Env::render() {
+  if (closed_) IMAPSIM_FAIL("Env: render() after close()");
+  if (history_.empty()) IMAPSIM_FAIL("Env: call reset() before render()");
+  if (!renderer_) IMAPSIM_FAIL("Env: render() needs a renderer: call set_renderer() (e.g. with render/OsmesaRenderer)");
+  return renderer_->render(drawing());
+}
 
 EpisodeMetrics Env::metrics() const {
   if (history_.empty()) IMAPSIM_FAIL("Env: metrics() before reset()");

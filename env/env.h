@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "env/env_config.h"
+#include "env/draw/frame_renderer.h"
 #include "env/env_state.h"
 #include "env/metrics.h"
 #include "env/observation.h"
@@ -110,6 +111,16 @@ class Env {
 
   EpisodeMetrics metrics() const;
 
+  // Rendering (Gymnasium's render_mode "rgb_array" at the simulation rate). env/ draws through
+  // the FrameRenderer interface; the caller supplies one (render/OsmesaRenderer).
+  static constexpr const char* kRenderMode = "rgb_array";
+  double render_fps() const { return 1.0 / scenario_->dt_s; }
+  void set_renderer(std::unique_ptr<FrameRenderer> renderer);
+  // The current state as a drawing (roles = controller names), episode time in seconds.
+  SceneDrawing drawing() const;
+  // H x W x 3 uint8 frame of the current state; Error before reset or without a renderer.
+  RgbImage render();
+
  private:
   void setup();
   std::vector<AgentId> simulated_at(int step) const;
@@ -122,6 +133,8 @@ class Env {
   std::unique_ptr<CollisionChecker> checker_;
   std::unique_ptr<ObservationBuilder> observer_;
   std::unique_ptr<RangeSensor> lidar_;  // only when observation.lidar_rays > 0
+  std::unique_ptr<FrameRenderer> renderer_;
+  std::vector<std::string> roles_;      // controller name per track, for drawings
   BoxSpace observation_space_, action_space_;
   std::vector<ControllerSpec> assignment_;
   std::vector<std::uint8_t> replayed_;

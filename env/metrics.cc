@@ -99,9 +99,10 @@ EpisodeMetrics compute_metrics(const Scenario& s, std::span<const EnvState> hist
     sim_offroad += offroad[i];
   }
   m.offroad = sim_offroad;
+  m.offroad_defined = !s.road_graph.of_type(RoadType::kRoadEdge).empty();
   if (m.agents > 0) {
     m.collision_rate = static_cast<double>(sim_collided) / m.agents;
-    m.offroad_rate = static_cast<double>(sim_offroad) / m.agents;
+    if (m.offroad_defined) m.offroad_rate = static_cast<double>(sim_offroad) / m.agents;
   }
   if (sel.ego_index >= 0) {
     m.ego_collided = collided[sel.ego_index];

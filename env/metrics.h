@@ -35,6 +35,7 @@ struct EpisodeMetrics {
   int collisions = 0;                  // distinct agent pairs that overlapped at some step
   int collisions_involving_simulated = 0;
   bool ego_collided = false;
+  bool offroad_defined = true;         // false when the scene has no road edges (e.g. Lyft)
   int offroad = 0;                     // simulated agents that crossed a road edge at some step
   bool ego_offroad = false;
   double collision_rate = kNotApplicable;  // fraction of simulated agents that collided

@@ -1,21 +1,11 @@
-#include "apps/output_guard.h"
+#include "apps/progress_bar.h"
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
-
-#include "env/core/error.h"
 
 namespace imapsim::apps {
-
-void check_output_path(const std::string& path, bool force) {
-  namespace fs = std::filesystem;
-  const fs::path p(path);
-  if (fs::exists(p) && !force) IMAPSIM_FAIL(path, ": already exists; pass --force to overwrite it");
-  if (p.has_parent_path()) fs::create_directories(p.parent_path());
-}
 
 ProgressBar::ProgressBar(std::string label, int total)
     : label_(std::move(label)), total_(std::max(1, total)), enabled_(::isatty(STDERR_FILENO) != 0),

@@ -1,13 +1,9 @@
 #pragma once
-// Command-line plumbing shared by the subcommands: refusing to overwrite outputs and a
-// progress bar on stderr.
+// A progress bar on stderr for commands that take more than a few seconds.
 #include <chrono>
 #include <string>
 
 namespace imapsim::apps {
-
-// Creates missing parent folders of `path`; throws Error when `path` exists and !force.
-void check_output_path(const std::string& path, bool force);
 
 // A one-line progress bar with ETA on stderr, drawn only when stderr is a terminal and the
 // job has run for over a second (so short runs and logs stay clean).
