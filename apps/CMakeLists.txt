@@ -3,7 +3,7 @@ set(IMAPSIM_APP_SOURCES main.cc)
 
 # Shared by the subcommands and by tests/apps.
 imapsim_library(imapsim_app_support
-  SOURCES episode_runner.cc metrics_report.cc output_guard.cc
+  SOURCES episode_runner.cc metrics_report.cc progress_bar.cc
   PUBLIC_DEPS imapsim_env imapsim_agents
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
