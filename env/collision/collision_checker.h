@@ -36,7 +36,8 @@ double box_distance(const OrientedBox& a, const OrientedBox& b);
 
 // Collision state of one scene. The road-edge geometry is built once in the constructor;
 // agent boxes are replaced every step by update(). Queries are deterministic: the same
-// boxes give the same results, independent of the history of updates.
+// boxes give the same results, independent of the history of updates. Const queries share
+// internal scratch space: one checker must not be queried from two threads at once.
 class CollisionChecker {
  public:
   // Builds the static road-edge geometry from the graph's kRoadEdge polylines (the graph

@@ -36,6 +36,9 @@ struct RayHit {
   int index = -1;  // polyline index in the RoadGraph (kRoadEdge) or agent index (kAgent)
 };
 
+// One sensor per scene; scan() is const but not safe to call from two threads at once
+// (Box2D's world ray cast keeps a traversal stack of its own per call, but update() must not
+// run concurrently with scans).
 class RangeSensor {
  public:
   // Builds the static road-edge shapes from the graph's kRoadEdge polylines (the graph is not
