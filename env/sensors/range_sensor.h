@@ -36,9 +36,8 @@ struct RayHit {
   int index = -1;  // polyline index in the RoadGraph (kRoadEdge) or agent index (kAgent)
 };
 
-// One sensor per scene; scan() is const but not safe to call from two threads at once
-// (Box2D's world ray cast keeps a traversal stack of its own per call, but update() must not
-// run concurrently with scans).
+// One sensor per scene. scan() only reads (Box2D's world ray cast keeps its traversal stack
+// per call); update() must not run while another thread scans.
 class RangeSensor {
  public:
   // Builds the static road-edge shapes from the graph's kRoadEdge polylines (the graph is not
