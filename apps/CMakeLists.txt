@@ -17,4 +17,7 @@ target_include_directories(imapsim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11::CLI11)
 # imapsim render: the OSMesa renderer and the scene loader.
 target_link_libraries(imapsim PRIVATE imapsim_render imapsim_io)
+# imapsim train: the IMAP trainer (LibTorch, agents/imap).
+target_sources(imapsim PRIVATE cmd_train.cc)
+target_link_libraries(imapsim PRIVATE imapsim_imap nlohmann_json::nlohmann_json)
 imapsim_target_defaults(imapsim)

@@ -13,5 +13,6 @@ using Handler = std::function<int()>;
 Handler register_validate(CLI::App& sub);
 Handler register_run(CLI::App& sub);
 Handler register_render(CLI::App& sub);
+Handler register_train(CLI::App& sub);
 
 }  // namespace imapsim::apps

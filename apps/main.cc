@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       {"run", "Run one episode of a scenario YAML or WOMD file and print its metrics", register_run},
       {"validate", "Load data files and print a one-line summary of each", register_validate},
       {"render", "Draw a data file's scene at one step to a PNG (headless OSMesa)", register_render},
+      {"train", "Train an IMAP policy by model-based imitation learning (BPTT through the unicycle)", register_train},
   };
   std::map<std::string, Handler> handlers;
   for (const auto& e : entries) handlers[e.name] = e.registrar(*app.add_subcommand(e.name, e.help));

@@ -207,6 +207,12 @@ SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt1
     fill_window(scenes_[w.scene], w.t0, rng, augment, out.states[i].data_ptr<float>(),
                 out.valid[i].data_ptr<float>(), out.attr[i].data_ptr<float>(),
                 out.map_points[i].data_ptr<float>(), out.map_mask[i].data_ptr<float>());
+    // A non-finite number in a valid sample would silently poison training: name the scene.
+    auto finite = [&](const torch::Tensor& t, const char* what) {
+      if (!torch::isfinite(t[i]).all().item<bool>())
+        IMAPSIM_FAIL(scenes_[w.scene].scenario.source, ": non-finite ", what, " in the window at step ", w.t0);
+    };
+    finite(out.states, "agent state"), finite(out.attr, "agent size"), finite(out.map_points, "map point");
   }
   return out;
 }

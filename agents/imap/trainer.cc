@@ -38,7 +38,11 @@ torch::Tensor huber(const torch::Tensor& x, double delta) {
 // Wrapped heading difference from (cos, sin) pairs: never from unwrapped angles.
 torch::Tensor heading_error(const torch::Tensor& p, const torch::Tensor& t) {
   auto pc = p.select(-1, kCos), ps = p.select(-1, kSin), tc = t.select(-1, kCos), ts = t.select(-1, kSin);
-  return torch::atan2(ps * tc - pc * ts, pc * tc + ps * ts);
+  auto y = ps * tc - pc * ts, x = pc * tc + ps * ts;
+  // Padded samples are all zero: atan2(0, 0) has a NaN gradient that a later mask cannot undo
+  // (0 * NaN = NaN), so move them off the origin first.
+  auto degenerate = (x.abs() + y.abs()) < 1e-12;
+  return torch::atan2(y, torch::where(degenerate, torch::ones_like(x), x));
 }
 
 struct Forward {
@@ -62,10 +66,13 @@ Forward forward(ImapNet& net, const SceneTensors& batch, const WindowConfig& w, 
   return f;
 }
 
+// Linear warm-up over min(warmup_steps, total / 10) steps (short runs still decay), then cosine
+// decay to final_lr_ratio * lr at the last step.
 double lr_at(const TrainConfig& c, long step, long total) {
-  if (step < c.warmup_steps) return c.lr * static_cast<double>(step + 1) / c.warmup_steps;
-  const double span = std::max<long>(1, total - c.warmup_steps);
-  const double x = std::min(1.0, static_cast<double>(step - c.warmup_steps) / span);
+  const long warm = std::max<long>(1, std::min<long>(c.warmup_steps, total / 10));
+  if (step < warm) return c.lr * static_cast<double>(step + 1) / warm;
+  const double span = std::max<long>(1, total - warm);
+  const double x = std::min(1.0, static_cast<double>(step - warm) / span);
   return c.lr * (c.final_lr_ratio + (1.0 - c.final_lr_ratio) * 0.5 * (1.0 + std::cos(kPi * x)));
 }
 

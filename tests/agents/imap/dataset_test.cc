@@ -110,7 +110,8 @@ TEST(WindowDataset, AugmentationIsSeededAndKeepsGeometry) {
   // Rigid transforms keep speeds and pairwise distances when the centre agent is unchanged.
   int kept = 0;
   for (std::size_t i = 0; i < idx.size(); ++i) {
-    if (!torch::equal(a.attr[i], plain.attr[i])) continue;
+    // Same centre and order (the three agents have distinct speeds): only the frame changed.
+    if (!torch::equal(a.states[i].select(-1, kSpeed), plain.states[i].select(-1, kSpeed))) continue;
     auto da = (a.states[i][0][10].narrow(0, 0, 2) - a.states[i][1][10].narrow(0, 0, 2)).norm();
     auto dp = (plain.states[i][0][10].narrow(0, 0, 2) - plain.states[i][1][10].narrow(0, 0, 2)).norm();
     EXPECT_NEAR(da.item<float>(), dp.item<float>(), 1e-3);

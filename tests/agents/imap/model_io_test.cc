@@ -22,7 +22,7 @@ TEST(ModelIo, RoundTripRebuildsTheSameModel) {
     w.max_agents = 12;
     const auto path = dir / (std::string(to_string(v)) + ".pt");
     save_model(path, net, w, R"({"note": "test"})");
-    const auto m = load_model(path);
+    auto m = load_model(path);
     EXPECT_EQ(m.config.variant, v);
     EXPECT_EQ(m.config.damping, 0.4);
     EXPECT_EQ(m.config.dynamics.max_accel_mps2, 4.0);

@@ -1,0 +1,95 @@
+// `imapsim train`: model-based imitation learning of the IMAP policy (agents/imap/trainer.h).
+#include <unistd.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "agents/imap/scenario_dir.h"
+#include "agents/imap/trainer.h"
+#include "apps/commands.h"
+#include "env/core/error.h"
+
+namespace imapsim::apps {
+
+namespace {
+struct TrainOptions {
+  std::string model = "imap";
+  std::string variant = "map";
+  std::string data, val, out, resume;
+  std::uint64_t seed = 0;
+  int epochs = 10;
+  int batch_size = 32;
+  int steps_per_epoch = 0;
+  int threads = 1;
+  double lr = 2e-3;
+  int max_agents = 16;
+  int max_polylines = 96;
+  int max_files = 0;
+  int val_stride = 10;
+  bool force = false;
+  bool no_augment = false;
+};
+}  // namespace
+
+Handler register_train(CLI::App& sub) {
+  auto o = std::make_shared<TrainOptions>();
+  sub.add_option("--model", o->model, "Model family: imap (sampp, sampp_plan: not implemented yet)")
+      ->check(CLI::IsMember({"imap", "sampp", "sampp_plan"}));
+  sub.add_option("--variant", o->variant, "IMAP variant: no_interact, interact, map, map_nlls")
+      ->check(CLI::IsMember({"no_interact", "interact", "map", "map_nlls"}));
+  sub.add_option("--data", o->data, "Directory of training scenarios (*.json, *.json.gz)")->required();
+  sub.add_option("--val", o->val, "Directory of validation scenarios")->required();
+  sub.add_option("--out", o->out, "Model file to write (best epoch); also OUT.ckpt and OUT.csv")->required();
+  sub.add_option("--seed", o->seed, "Seed of initialisation, data order and augmentation");
+  sub.add_option("--epochs", o->epochs, "Epochs (learning-rate schedule spans all of them)")->check(CLI::PositiveNumber);
+  sub.add_option("--resume", o->resume, "Continue from a checkpoint (OUT.ckpt of an earlier run)");
+  sub.add_option("--batch-size", o->batch_size, "Windows per optimiser step")->check(CLI::PositiveNumber);
+  sub.add_option("--steps-per-epoch", o->steps_per_epoch, "Limit optimiser steps per epoch (0: all windows)");
+  sub.add_option("--threads", o->threads, "Torch threads (1 was fastest for these small ops)")->check(CLI::PositiveNumber);
+  sub.add_option("--lr", o->lr, "Peak learning rate (warm-up, cosine decay)");
+  sub.add_option("--max-agents", o->max_agents, "Agents per window (ego + nearest)")->check(CLI::PositiveNumber);
+  sub.add_option("--max-polylines", o->max_polylines, "Map segments per window")->check(CLI::PositiveNumber);
+  sub.add_option("--max-files", o->max_files, "Read at most this many files per directory (0: all)");
+  sub.add_option("--val-stride", o->val_stride, "Validation start steps 10, 10+S, ... <= 60")->check(CLI::PositiveNumber);
+  sub.add_flag("--force", o->force, "Overwrite an existing model file");
+  sub.add_flag("--no-augment", o->no_augment, "Disable the paper's augmentation");
+  return [o]() -> int {
+    if (o->model != "imap")
+      IMAPSIM_FAIL("--model ", o->model, " is not implemented yet (only --model imap is)");
+    bool nlls = false;
+    const auto variant = imap::parse_variant(o->variant, &nlls);
+    if (!variant) IMAPSIM_FAIL("--variant '", o->variant, "' is unknown");
+    imap::TrainConfig c;
+    c.model.variant = *variant;
+    c.nlls = nlls;
+    c.augment = o->no_augment ? imap::AugmentConfig{} : imap::AugmentConfig::paper(nlls);
+    c.window.max_agents = o->max_agents;
+    c.window.max_polylines = o->max_polylines;
+    c.epochs = o->epochs, c.batch_size = o->batch_size, c.steps_per_epoch = o->steps_per_epoch;
+    c.threads = o->threads, c.lr = o->lr, c.seed = o->seed, c.force = o->force;
+    c.out = o->out;
+    if (!o->resume.empty()) c.resume = o->resume;
+    c.progress = isatty(STDERR_FILENO) != 0;
+    // Checked before reading any data, so a refusal is immediate.
+    if (!c.resume && !c.force && std::filesystem::exists(c.out))
+      IMAPSIM_FAIL(c.out.string(), ": model file already exists; pass --force to overwrite it or --resume to continue");
+    nlohmann::json record = {{"data", o->data}, {"val", o->val}, {"variant", o->variant},
+                             {"epochs", o->epochs}, {"batch_size", o->batch_size}, {"lr", o->lr},
+                             {"threads", o->threads}};
+    c.record_json = record.dump();
+    std::cerr << "reading " << o->data << " and " << o->val << "\n";
+    imap::WindowDataset train(imap::load_scenario_dir(o->data, o->max_files), c.window, 10, 60, 1);
+    imap::WindowDataset val(imap::load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
+    std::cerr << "train: " << train.size() << " windows from " << train.num_scenes() << " scenes; val: "
+              << val.size() << " windows from " << val.num_scenes() << " scenes\n";
+    const auto result = imap::train_imap(c, train, val, &std::cout);
+    if (result.best_epoch > 0) {
+      const auto& b = result.epochs.at(result.best_epoch - 1 - (result.epochs.front().epoch - 1));
+      std::cout << "best epoch " << b.epoch << ": val ADE " << b.val.ade_m << " m, FDE " << b.val.fde_m
+                << " m -> " << c.out.string() << "\n";
+    }
+    return 0;
+  };
+}
+
+}  // namespace imapsim::apps
