@@ -1,0 +1,6 @@
+imapsim_test(apps_test
+  SOURCES cli_test.cc episode_runner_test.cc
+  DEPS imapsim_app_support imapsim_render nlohmann_json::nlohmann_json)
+# The CLI tests run the real binary.
+add_dependencies(apps_test imapsim)
+target_compile_definitions(apps_test PRIVATE IMAPSIM_BINARY="$<TARGET_FILE:imapsim>")

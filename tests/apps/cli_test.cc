@@ -1,0 +1,114 @@
+// End-to-end tests of the imapsim binary, as a user runs it.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "render/mp4_writer.h"
+#include "tests/support/test_data.h"
+
+namespace imapsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliResult {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+CliResult imapsim(const std::string& args) {
+  const fs::path log = testing::temp_dir() / "output.txt";
+  const std::string cmd = "cd '" + testing::source_dir().string() + "' && '" + IMAPSIM_BINARY + "' " + args +
+                          " > '" + log.string() + "' 2>&1";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = testing::read_file(log);
+  return r;
+}
+
+TEST(Cli, RunPrintsTheMetricsTableAndWritesJson) {
+  const fs::path json = testing::temp_dir() / "m.json";
+  const CliResult r = imapsim("run scenarios/default.yaml --metrics-json '" + json.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("ADE ego (m)"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(testing::read_file(json));
+  for (const char* key : {"scenario", "steps", "agents", "ade_ego", "fde_ego", "ade_others", "fde_others",
+                          "collisions", "offroad"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["scenario"], "default");
+  EXPECT_EQ(j["steps"], 80);
+  EXPECT_GE(j["agents"].get<int>(), 5);
+  EXPECT_GT(j["ade_ego"].get<double>(), 0.0);  // the ego is driven by IDM, not replayed
+}
+
+TEST(Cli, RefusesToOverwriteWithoutForce) {
+  const fs::path json = testing::temp_dir() / "m.json";
+  testing::write_file(json, "mine");
+  const CliResult r = imapsim("run scenarios/default.yaml --steps 3 --metrics-json '" + json.string() + "'");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("already exists"), std::string::npos) << r.output;
+  EXPECT_EQ(testing::read_file(json), "mine");
+  EXPECT_EQ(imapsim("run scenarios/default.yaml --steps 3 --force --quiet --metrics-json '" + json.string() + "'").code, 0);
+  EXPECT_NE(testing::read_file(json), "mine");
+}
+
+TEST(Cli, DataFileLogReplaysEveryAgent) {
+  const fs::path json = testing::temp_dir() / "m.json";
+  const CliResult r = imapsim("run scenarios/womd/tfrecord-00132-of-00150_246.json.gz --steps 20 --quiet --metrics-json '" +
+                        json.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(testing::read_file(json));
+  EXPECT_EQ(j["agents"], 0);
+  EXPECT_EQ(j["ade_ego"], 0.0);
+  EXPECT_EQ(j["fde_others"], 0.0);
+}
+
+TEST(Cli, VideoHasOneFramePerState) {
+  const fs::path video = testing::temp_dir() / "sub" / "ep.mp4";
+  const CliResult r = imapsim("run scenarios/default.yaml --steps 12 --quiet --size 256x256 --video '" + video.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const VideoInfo info = probe_video(video);
+  EXPECT_EQ(info.frame_count, 13);
+  EXPECT_EQ(info.width, 256);
+  EXPECT_EQ(info.codec, "h264");
+  EXPECT_NEAR(info.fps, 10.0, 1e-9);
+}
+
+TEST(Cli, ValidateReportsEachFileAndStopsAtABadOne) {
+  const CliResult ok = imapsim("validate scenarios/womd/tfrecord-00132-of-00150_246.json.gz");
+  ASSERT_EQ(ok.code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("steps 91"), std::string::npos) << ok.output;
+  const fs::path bad = testing::write_file(testing::temp_dir() / "bad.json", R"({"name": "x", "objects": [)");
+  const CliResult r = imapsim("validate '" + bad.string() + "'");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("bad.json"), std::string::npos) << r.output;
+}
+
+TEST(Cli, ConfigErrorsAreClearMessagesNotCrashes) {
+  const fs::path yaml = testing::write_file(testing::temp_dir() / "s.yaml",
+                                            "scene: " + (testing::source_dir() / "scenarios/womd/tfrecord-00132-of-00150_246.json.gz").string() +
+                                                "\nagents: {ego: {controller: teleport}}\n");
+  const CliResult r = imapsim("run '" + yaml.string() + "'");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("teleport"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("idm"), std::string::npos) << r.output;  // lists the known controllers
+  const CliResult missing = imapsim("run /nonexistent/scene.yaml");
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.output.find("/nonexistent/scene.yaml"), std::string::npos);
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const char* sub : {"run", "validate", "render"}) {
+    const CliResult r = imapsim(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace imapsim

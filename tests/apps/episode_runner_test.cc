@@ -1,0 +1,67 @@
+#include "apps/episode_runner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "env/core/error.h"
+#include "tests/support/scene_builder.h"
+
+namespace imapsim::apps {
+namespace {
+
+Env idm_env(int others) {
+  EnvConfig c;
+  c.name = "runner";
+  c.agents.ego = {"idm", {{"desired_speed_mps", "12"}}};
+  c.agents.others = {"constant_velocity", {}};
+  c.agents.others_radius_m = 100;
+  c.episode_steps = 30;
+  return Env(c, testing::busy_road_scenario(others));
+}
+
+TEST(EpisodeRunner, DrivesEveryAgentWithItsController) {
+  Env env = idm_env(4);
+  EpisodeRunner runner(env);
+  EXPECT_EQ(runner.roles()[env.ego_index()], "idm");
+  const EpisodeResult r = runner.run(0);
+  EXPECT_EQ(r.metrics.steps, 30);
+  EXPECT_EQ(r.returns.size(), 5u);
+  // Constant velocity on a straight log at constant speed reproduces the log.
+  EXPECT_NEAR(r.metrics.ade_others, 0.0, 1e-9);
+  // IDM (desired 12 m/s, a 9 m/s leader 21 m ahead) leaves the log of a 10 m/s car.
+  EXPECT_GT(r.metrics.fde_ego, 0.5);
+  EXPECT_GT(std::abs(env.state().agents[env.ego_index()].speed_mps - 10.0), 0.5);
+}
+
+TEST(EpisodeRunner, SameSeedSameEpisode) {
+  Env a = idm_env(4), b = idm_env(4);
+  const EpisodeResult ra = EpisodeRunner(a).run(3), rb = EpisodeRunner(b).run(3);
+  EXPECT_EQ(ra.returns, rb.returns);
+  EXPECT_EQ(ra.metrics.ade_ego, rb.metrics.ade_ego);
+}
+
+TEST(EpisodeRunner, UnknownControllerNamesTheAgentAndTheKnownOnes) {
+  EnvConfig c;
+  c.name = "bad";
+  c.agents.ego.name = "teleport";
+  Env env(c, testing::busy_road_scenario(1));
+  try {
+    EpisodeRunner runner(env);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("agent 1"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("teleport"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("constant_velocity"), std::string::npos) << msg;
+  }
+}
+
+TEST(EpisodeRunner, NumericAndStringParams) {
+  const ControllerParams p = to_controller_params({"idm", {{"desired_speed_mps", "12.5"}, {"mode", "keep"}}});
+  EXPECT_EQ(p.numbers.at("desired_speed_mps"), 12.5);
+  EXPECT_EQ(p.options.at("mode"), "keep");
+}
+
+}  // namespace
+}  // namespace imapsim::apps
