@@ -161,13 +161,16 @@ MapEncoding ImapNetImpl::encode_map(const torch::Tensor& points, const torch::Te
   auto glob = poly + torch::matmul(torch::softmax(logits, -1), qkv[2]);
   enc.embedding = glob * poly_mask.unsqueeze(-1);
   enc.mask = poly_mask;
+  enc.key = map_k_(enc.embedding);
+  enc.value = map_v_(enc.embedding);
   return enc;
 }
 
 torch::Tensor ImapNetImpl::map_attention(const torch::Tensor& query, const MapEncoding& map) {
   const auto& c = config_;
   auto q = map_q_(query);                                    // [B, A, e]
-  auto k = map_k_(map.embedding), v = map_v_(map.embedding);  // [B, L, e]
+  const auto& k = map.key;    // [B, L, e]
+  const auto& v = map.value;
   auto logits = torch::matmul(q, k.transpose(-1, -2)) / std::sqrt(static_cast<double>(c.embed));
   logits = logits + logit_bias(map.mask).unsqueeze(1);
   auto out = torch::matmul(torch::softmax(logits, -1), v);

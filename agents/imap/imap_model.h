@@ -63,6 +63,8 @@ struct ImapConfig {
 struct MapEncoding {
   torch::Tensor embedding;  // [B, L, embed]; empty tensor for variants without map
   torch::Tensor mask;       // [B, L] float
+  // MapAttention keys and values, projected once per scene (not once per policy step).
+  torch::Tensor key, value;  // [B, L, embed]
 };
 
 struct PolicyStep {

@@ -37,6 +37,7 @@ HistoryEncoding repeat_encoding(const HistoryEncoding& e, long n) {
   r.hidden = rep(e.hidden), r.mu = rep(e.mu), r.state0 = rep(e.state0), r.mask = rep(e.mask);
   r.attr = rep(e.attr);
   r.map.embedding = rep(e.map.embedding), r.map.mask = rep(e.map.mask);
+  r.map.key = rep(e.map.key), r.map.value = rep(e.map.value);
   return r;
 }
 
