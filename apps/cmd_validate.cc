@@ -17,11 +17,18 @@ namespace {
 struct ValidateOptions {
   std::vector<std::string> files;
   bool degrees = false;
+  bool skip_corrupt = false;
 };
 
 int validate(const ValidateOptions& o) {
   LoadOptions load;
   load.headings_in_degrees = o.degrees;
+  load.skip_corrupt = o.skip_corrupt;
+  int skipped = 0;
+  load.on_skipped = [&](const std::string& message) {
+    std::cout << "skipped corrupt record: " << message << std::endl;
+    ++skipped;
+  };
   int scenes = 0;
   for (const std::string& spec : o.files) {
     for (const Scenario& s : load_scenarios(spec, load)) {
@@ -29,7 +36,9 @@ int validate(const ValidateOptions& o) {
       ++scenes;
     }
   }
-  std::cout << "validate: " << o.files.size() << " file(s), " << scenes << " scene(s), all valid" << std::endl;
+  std::cout << "validate: " << o.files.size() << " file(s), " << scenes << " scene(s), all valid";
+  if (skipped > 0) std::cout << " (" << skipped << " corrupt record(s) skipped)";
+  std::cout << std::endl;
   return 0;
 }
 
@@ -38,6 +47,8 @@ int validate(const ValidateOptions& o) {
 Handler register_validate(CLI::App& sub) {
   auto o = std::make_shared<ValidateOptions>();
   sub.add_option("files", o->files, "Data files (WOMD JSON or .json.gz; other formats as registered)")->required();
+  sub.add_flag("--skip-corrupt", o->skip_corrupt,
+               "TFRecord: read past corrupt records whose length is trustworthy, and report them");
   sub.add_flag("--degrees", o->degrees, "Headings in the files are degrees (older Nocturne exports); never guessed");
   return [o] { return validate(*o); };
 }

@@ -59,8 +59,14 @@ std::vector<Scenario> load_womd_json_all(const std::string& spec, const LoadOpti
 }
 
 // Native readers (env/io/womd_tfrecord, env/io/lyft_zarr) take their own options.
-std::vector<Scenario> load_womd_tfrecord_all(const std::string& spec, const LoadOptions&) {
-  return load_womd_tfrecord(spec);
+std::vector<Scenario> load_womd_tfrecord_all(const std::string& spec, const LoadOptions& options) {
+  WomdTfRecordOptions tf;
+  tf.skip_corrupt = options.skip_corrupt;
+  std::vector<TfRecordProblem> skipped;
+  std::vector<Scenario> scenes = load_womd_tfrecord(spec, tf, &skipped);
+  if (options.on_skipped)
+    for (const auto& problem : skipped) options.on_skipped(problem.what);
+  return scenes;
 }
 std::vector<Scenario> load_lyft_zarr_all(const std::string& spec, const LoadOptions&) {
   return load_lyft_zarr(spec);

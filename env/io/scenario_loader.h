@@ -39,6 +39,7 @@
 // Every problem throws imapsim::Error naming the file, the JSON path (e.g.
 // "objects[3].heading[12]") and what is wrong; syntax errors also give the byte offset.
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -51,6 +52,11 @@ namespace imapsim {
 struct LoadOptions {
   // Older Nocturne exports stored headings in degrees. Explicit: the loader never guesses.
   bool headings_in_degrees = false;
+  // Formats with records (TFRecord): read past a corrupt record whose length was trustworthy
+  // instead of failing; each skipped record is reported through on_skipped (message names the
+  // file, record index and byte offset).
+  bool skip_corrupt = false;
+  std::function<void(const std::string& message)> on_skipped;
 };
 
 // Loads the one scene at `path` (any registered format). Throws Error when the file holds

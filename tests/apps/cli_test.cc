@@ -112,3 +112,22 @@ TEST(Cli, EverySubcommandHasHelp) {
 
 }  // namespace
 }  // namespace imapsim
+
+namespace imapsim {
+namespace {
+
+TEST(Cli, ValidateSkipsCorruptTfRecordsOnlyWhenAsked) {
+  std::string bytes = testing::read_file(testing::shared_data_dir() / "womd_tfrecord" / "val.tfrecord");
+  bytes[12 + 100] ^= 0x5a;  // a data byte of record 0: its data CRC no longer matches
+  const fs::path copy = testing::write_file(testing::temp_dir() / "damaged.tfrecord", bytes);
+  const CliResult strict = imapsim("validate '" + copy.string() + "'");
+  EXPECT_EQ(strict.code, 1);
+  EXPECT_NE(strict.output.find("damaged.tfrecord"), std::string::npos) << strict.output;
+  const CliResult lenient = imapsim("validate --skip-corrupt '" + copy.string() + "'");
+  EXPECT_EQ(lenient.code, 0) << lenient.output;
+  EXPECT_NE(lenient.output.find("skipped corrupt record"), std::string::npos) << lenient.output;
+  EXPECT_NE(lenient.output.find("14 scene(s)"), std::string::npos) << lenient.output;
+}
+
+}  // namespace
+}  // namespace imapsim
