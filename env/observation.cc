@@ -209,12 +209,14 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
   const ObservationConfig& c = config_;
   IMAPSIM_CHECK(static_cast<int>(out.size()) == c.size(), "observation buffer size");
   IMAPSIM_CHECK(static_cast<int>(ranges.size()) == c.lidar_rays, "range buffer size");
-  std::fill(out.begin(), out.end(), 0.0f);
+  // Each section below zeroes only what it does not write: observations are large (48 KB at the
+  // default sizes), and a second full clear costs as much as building them.
   const auto& tracks = scenario_->tracks;
   const AgentState& me = state.agents[index];
   const Frame frame{me.x_m, me.y_m, me.cos_heading, me.sin_heading};
   float* o = out.data();
 
+  std::fill(o, o + kSelfFeatures, 0.0f);
   o[0] = clampf(me.speed_mps, 0, kMaxSpeed);
   o[1] = clampf(tracks[index].length_m, 0, kMaxSize);
   o[2] = clampf(tracks[index].width_m, 0, kMaxSize);
@@ -235,6 +237,7 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
   std::partial_sort(near.begin(), near.begin() + k, near.end());
   const auto ar = static_cast<float>(c.agent_radius_m);
   const Vec2 my_vel{me.speed_mps * me.cos_heading, me.speed_mps * me.sin_heading};
+  std::fill(o, o + c.max_agents * kAgentFeatures, 0.0f);
   for (std::size_t n = 0; n < k; ++n) {
     const int j = near[n].second;
     const AgentState& other = state.agents[j];
@@ -261,6 +264,7 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
   for (std::size_t n = 0; n < pts.size(); ++n) {
     const auto& q = roads_->points[RoadIndex::index_of(pts[n])];
     float* p = o + n * kRoadFeatures;
+    std::fill(p + 4, p + kRoadFeatures, 0.0f);
     const Vec2 rel = frame.point(q.p);
     const Vec2 dir = frame.vector(q.dir);
     p[0] = clampf(rel.x, -rrf, rrf);
@@ -270,6 +274,7 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
     p[4 + q.type] = 1.0f;
     p[4 + kNumRoadTypes] = 1.0f;
   }
+  std::fill(o + pts.size() * kRoadFeatures, o + c.max_road_points * kRoadFeatures, 0.0f);
   o += c.max_road_points * kRoadFeatures;
 
   const auto lr = static_cast<float>(c.lidar_range_m);
