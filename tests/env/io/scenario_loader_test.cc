@@ -1,3 +1,4 @@
+#include "tests/support/expect_error.h"
 #include "env/io/scenario_loader.h"
 
 #include <gtest/gtest.h>
@@ -21,16 +22,7 @@ using testing::temp_dir;
 using testing::write_file;
 
 // Runs `fn`, expects imapsim::Error, and returns its message (empty when none was thrown).
-template <typename Fn>
-std::string error_of(Fn&& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no imapsim::Error was thrown";
-  return {};
-}
+using testing::error_of;
 
 std::string parse_error(const std::string& text) {
   return error_of([&] { parse_womd_json(text, "mem.json"); });

@@ -1,3 +1,4 @@
+#include "tests/support/expect_error.h"
 #include "env/io/lyft_zarr/lyft_zarr.h"
 
 #include <gtest/gtest.h>
@@ -15,17 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no Error thrown";
-  return {};
-}
-#define EXPECT_HAS(text, part) EXPECT_NE((text).find(part), std::string::npos) << (text)
+using testing::error_of;
 
 fs::path sample() { return testing::shared_data_dir() / "lyft" / "single_scene.zarr"; }
 

@@ -1,3 +1,4 @@
+#include "tests/support/expect_error.h"
 #include "env/io/womd_tfrecord/womd_tfrecord.h"
 
 #include <gtest/gtest.h>
@@ -18,17 +19,7 @@ namespace fs = std::filesystem;
 using testing::serialize;
 using testing::tiny_scenario_proto;
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no Error thrown";
-  return {};
-}
-#define EXPECT_HAS(text, part) EXPECT_NE((text).find(part), std::string::npos) << (text)
+using testing::error_of;
 
 fs::path val_tfrecord() { return testing::shared_data_dir() / "womd_tfrecord" / "val.tfrecord"; }
 
