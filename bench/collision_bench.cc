@@ -22,6 +22,7 @@
 #include <random>
 #include <vector>
 
+#include "bench/bench_data.h"
 #include "env/collision/collision_checker.h"
 #include "env/io/scenario_loader.h"
 #include "env/sensors/range_sensor.h"
@@ -120,15 +121,7 @@ BENCHMARK(BM_CollisionSynthetic)->Arg(6)->Arg(36)->Arg(100);
 
 // ---- Real scene. ----
 
-// $IMAPSIM_DATA, else <source>/../shared/data (as the other benchmarks).
-fs::path data_dir() {
-  if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
-#ifdef IMAPSIM_SOURCE_DIR_DEFAULT
-  return fs::path(IMAPSIM_SOURCE_DIR_DEFAULT) / ".." / "shared" / "data";
-#else
-  return fs::path("..") / "shared" / "data";
-#endif
-}
+using imapsim::bench::data_dir;
 
 // Loads (once) the scene with the most agents valid at the current step among the first
 // training files, re-centred on the ego at the current step. nullptr when there is no data.

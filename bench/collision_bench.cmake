@@ -3,5 +3,4 @@
 add_executable(imapsim_bench_collision ${CMAKE_CURRENT_LIST_DIR}/collision_bench.cc)
 target_link_libraries(imapsim_bench_collision PRIVATE
   imapsim_collision imapsim_range_sensor imapsim_io benchmark::benchmark)
-target_compile_definitions(imapsim_bench_collision PRIVATE IMAPSIM_SOURCE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}")
 imapsim_target_defaults(imapsim_bench_collision)

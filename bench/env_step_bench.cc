@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <map>
 
+#include "bench/bench_data.h"
 #include "env/collision/collision_checker.h"
 #include "env/env.h"
 #include "env/io/scenario_loader.h"
@@ -33,7 +34,7 @@ const Scenario& scene_with_vehicles(int target) {
   if (auto it = cache.find(target); it != cache.end()) return it->second;
   static std::vector<Scenario> all = [] {
     std::vector<Scenario> scenes;
-    const fs::path root = data_root() / "womd";
+    const fs::path root = bench::data_dir() / "womd";
     for (const char* split : {"train", "val"}) {
       std::vector<fs::path> files;
       for (const auto& e : fs::directory_iterator(root / split)) files.push_back(e.path());

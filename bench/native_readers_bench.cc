@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <string>
 
+#include "bench/bench_data.h"
 #include "env/io/lyft_zarr/lyft_zarr.h"
 #include "env/io/womd_tfrecord/womd_tfrecord.h"
 
@@ -19,14 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path data_dir() {
-  if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
-#ifdef IMAPSIM_SOURCE_DIR_DEFAULT
-  return fs::path(IMAPSIM_SOURCE_DIR_DEFAULT) / ".." / "shared" / "data";
-#else
-  return "../shared/data";
-#endif
-}
+using imapsim::bench::data_dir;
 
 std::string tfrecord_path() {
   if (const char* env = std::getenv("IMAPSIM_BENCH_TFRECORD"); env && *env) return env;

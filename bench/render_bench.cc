@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "bench/bench_data.h"
 #include "env/draw/scene_drawing.h"
 #include "env/io/scenario_loader.h"
 #include "render/mp4_writer.h"
@@ -21,15 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path source_dir() {
-  if (const char* env = std::getenv("IMAPSIM_SOURCE_DIR"); env && *env) return env;
-  return IMAPSIM_SOURCE_DIR_DEFAULT;
-}
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
-  return source_dir() / ".." / "shared" / "data";
-}
+using imapsim::bench::data_dir;
 
 const imapsim::Scenario& scene() {
   static const imapsim::Scenario s =

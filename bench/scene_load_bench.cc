@@ -14,21 +14,15 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_data.h"
 #include "env/io/scenario_loader.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path source_dir() {
-  if (const char* env = std::getenv("IMAPSIM_SOURCE_DIR"); env && *env) return env;
-  return IMAPSIM_SOURCE_DIR_DEFAULT;
-}
-
-fs::path data_dir() {
-  if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
-  return source_dir() / ".." / "shared" / "data";
-}
+using imapsim::bench::data_dir;
+using imapsim::bench::source_dir;
 
 std::vector<fs::path> gz_files(const fs::path& dir) {
   std::vector<fs::path> files;
