@@ -18,6 +18,11 @@ target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11
 # imapsim render: the OSMesa renderer and the scene loader.
 target_link_libraries(imapsim PRIVATE imapsim_render imapsim_io)
 # imapsim train: the IMAP trainer (LibTorch, agents/imap).
-target_sources(imapsim PRIVATE cmd_train.cc)
+target_sources(imapsim PRIVATE cmd_train.cc cmd_eval.cc cmd_bench.cc)
 target_link_libraries(imapsim PRIVATE imapsim_imap nlohmann_json::nlohmann_json)
 imapsim_target_defaults(imapsim)
+# SAMPP baseline (agents/sampp) for train/eval, when that library is built.
+if(TARGET imapsim_sampp)
+  target_link_libraries(imapsim PRIVATE imapsim_sampp)
+  target_compile_definitions(imapsim PRIVATE IMAPSIM_HAVE_SAMPP=1)
+endif()

@@ -14,5 +14,7 @@ Handler register_validate(CLI::App& sub);
 Handler register_run(CLI::App& sub);
 Handler register_render(CLI::App& sub);
 Handler register_train(CLI::App& sub);
+Handler register_eval(CLI::App& sub);
+Handler register_bench(CLI::App& sub);
 
 }  // namespace imapsim::apps

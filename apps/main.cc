@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
       {"validate", "Load data files and print a one-line summary of each", register_validate},
       {"render", "Draw a data file's scene at one step to a PNG (headless OSMesa)", register_render},
       {"train", "Train an IMAP policy by model-based imitation learning (BPTT through the unicycle)", register_train},
+      {"eval", "Evaluate predictors on recorded scenes (the paper's ablation table)", register_eval},
+      {"bench", "Benchmarks that run episodes (reactivity probe)", register_bench},
   };
   std::map<std::string, Handler> handlers;
   for (const auto& e : entries) handlers[e.name] = e.registrar(*app.add_subcommand(e.name, e.help));
