@@ -157,55 +157,63 @@ torch::Tensor imitation_loss(const torch::Tensor& pred, const torch::Tensor& tar
   return masked.sum() / valid.sum().clamp_min(1.0);
 }
 
+void PredictionMetrics::add(const SceneTensors& batch, const torch::Tensor& pred_xy, const torch::Tensor& v,
+                            double loss) {
+  torch::NoGradGuard no_grad;
+  const auto& w = w_;
+  auto target = batch.states.narrow(2, w.history_steps + 1, w.horizon);
+  const double n = v.sum().item<double>();
+  loss_sum_ += loss * n, loss_n_ += n;
+  auto dist = (pred_xy - target.narrow(-1, 0, 2)).norm(2, -1);  // [B, A, H]
+  // Constant speed and heading from t0 (the unicycle with zero action).
+  auto s0 = batch.states.select(2, w.history_steps);
+  auto k = torch::arange(1, w.horizon + 1, torch::kFloat32).view({1, 1, -1}) * dt_s_;
+  auto cvx = s0.select(-1, kX).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kCos)).unsqueeze(-1);
+  auto cvy = s0.select(-1, kY).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kSin)).unsqueeze(-1);
+  auto cvd = torch::stack({cvx - target.select(-1, kX), cvy - target.select(-1, kY)}, -1).norm(2, -1);
+  auto nvalid = v.sum(-1);
+  auto ade_agent = (dist * v).sum(-1) / nvalid.clamp_min(1.0);
+  auto sel = v.select(-1, w.horizon - 1) > 0.5;  // valid at the last step
+  auto full = nvalid > w.horizon - 0.5;
+  auto vehicle = batch.attr.select(-1, 2 + static_cast<int>(AgentType::kVehicle)) > 0.5;
+  auto moving = full.logical_and(vehicle).logical_and(s0.select(-1, kSpeed) > 1.0)
+                    .logical_and(batch.valid.select(2, w.history_steps) > 0.5);
+  st_.agents += sel.sum().item<long>();
+  ade_ += ade_agent.masked_select(sel).sum().item<double>();
+  fde_ += dist.select(-1, w.horizon - 1).masked_select(sel).sum().item<double>();
+  st_.moving += moving.sum().item<long>();
+  adem_ += ade_agent.masked_select(moving).sum().item<double>();
+  fdem_ += dist.select(-1, w.horizon - 1).masked_select(moving).sum().item<double>();
+  cvade_ += cvd.mean(-1).masked_select(moving).sum().item<double>();
+  cvfde_ += cvd.select(-1, w.horizon - 1).masked_select(moving).sum().item<double>();
+}
+
+EvalStats PredictionMetrics::result() const {
+  EvalStats st = st_;
+  st.loss = loss_n_ > 0 ? loss_sum_ / loss_n_ : 0.0;
+  if (st.agents > 0) st.ade_m = ade_ / st.agents, st.fde_m = fde_ / st.agents;
+  if (st.moving > 0) {
+    st.ade_moving_m = adem_ / st.moving, st.fde_moving_m = fdem_ / st.moving;
+    st.cv_ade_moving_m = cvade_ / st.moving, st.cv_fde_moving_m = cvfde_ / st.moving;
+  }
+  return st;
+}
+
 EvalStats evaluate(ImapNet& net, const WindowDataset& data, int batch_size, double delta, double hw) {
   torch::NoGradGuard no_grad;
-  const auto& w = data.config();
-  EvalStats st;
-  double loss_sum = 0.0, loss_n = 0.0;
-  double ade = 0, fde = 0, adem = 0, fdem = 0, cvade = 0, cvfde = 0;
+  PredictionMetrics metrics(data.config(), net->config().dynamics.dt_s);
   std::vector<std::size_t> idx;
   for (std::size_t start = 0; start < data.size(); start += batch_size) {
     idx.clear();
     for (std::size_t i = start; i < std::min(data.size(), start + batch_size); ++i) idx.push_back(i);
     const SceneTensors batch = data.batch(idx);
-    const Forward f = forward(net, batch, w, delta, hw);
-    const double n = f.valid.sum().item<double>();
-    loss_sum += f.loss.item<double>() * n, loss_n += n;
-    auto dist = (f.pred.narrow(-1, 0, 2) - f.target.narrow(-1, 0, 2)).norm(2, -1);  // [B, A, H]
-    // Constant speed and heading from t0 (the unicycle with zero action).
-    auto s0 = batch.states.select(2, w.history_steps);
-    auto k = torch::arange(1, w.horizon + 1, torch::kFloat32).view({1, 1, -1}) * net->config().dynamics.dt_s;
-    auto cvx = s0.select(-1, kX).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kCos)).unsqueeze(-1);
-    auto cvy = s0.select(-1, kY).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kSin)).unsqueeze(-1);
-    auto cvd = torch::stack({cvx - f.target.select(-1, kX), cvy - f.target.select(-1, kY)}, -1).norm(2, -1);
-    auto v = f.valid;
-    auto nvalid = v.sum(-1);
-    auto ade_agent = (dist * v).sum(-1) / nvalid.clamp_min(1.0);
-    auto sel = v.select(-1, w.horizon - 1) > 0.5;  // valid at the last step
-    auto full = nvalid > w.horizon - 0.5;
-    auto vehicle = batch.attr.select(-1, 2 + static_cast<int>(AgentType::kVehicle)) > 0.5;
-    auto moving = full.logical_and(vehicle).logical_and(s0.select(-1, kSpeed) > 1.0)
-                      .logical_and(batch.valid.select(2, w.history_steps) > 0.5);
-    st.agents += sel.sum().item<long>();
-    ade += ade_agent.masked_select(sel).sum().item<double>();
-    fde += dist.select(-1, w.horizon - 1).masked_select(sel).sum().item<double>();
-    st.moving += moving.sum().item<long>();
-    adem += ade_agent.masked_select(moving).sum().item<double>();
-    fdem += dist.select(-1, w.horizon - 1).masked_select(moving).sum().item<double>();
-    cvade += cvd.mean(-1).masked_select(moving).sum().item<double>();
-    cvfde += cvd.select(-1, w.horizon - 1).masked_select(moving).sum().item<double>();
+    const Forward f = forward(net, batch, data.config(), delta, hw);
+    metrics.add(batch, f.pred.narrow(-1, 0, 2), f.valid, f.loss.item<double>());
   }
-  st.loss = loss_n > 0 ? loss_sum / loss_n : 0.0;
-  if (st.agents > 0) st.ade_m = ade / st.agents, st.fde_m = fde / st.agents;
-  if (st.moving > 0) {
-    st.ade_moving_m = adem / st.moving, st.fde_moving_m = fdem / st.moving;
-    st.cv_ade_moving_m = cvade / st.moving, st.cv_fde_moving_m = cvfde / st.moving;
-  }
-  return st;
+  return metrics.result();
 }
 
-TrainResult train_imap(const TrainConfig& c, const WindowDataset& train, const WindowDataset& val,
-                       std::ostream* log) {
+void check_train_inputs(const TrainConfig& c, const WindowDataset& train, const WindowDataset& val) {
   if (c.out.empty()) IMAPSIM_FAIL("train: no output path (--out)");
   if (train.size() == 0) IMAPSIM_FAIL("train: the training data holds no window with a 3 s future");
   if (val.size() == 0) IMAPSIM_FAIL("train: the validation data holds no window with a 3 s future");
@@ -213,13 +221,56 @@ TrainResult train_imap(const TrainConfig& c, const WindowDataset& train, const W
   if (c.threads < 1) IMAPSIM_FAIL("train: --threads ", c.threads, " must be >= 1");
   if (!c.resume && !c.force && (fs::exists(c.out) || fs::exists(checkpoint_path(c.out))))
     IMAPSIM_FAIL(c.out.string(), ": model file already exists; pass --force to overwrite it or --resume to continue");
+}
+
+TrainResult train_imap(const TrainConfig& config, const WindowDataset& train, const WindowDataset& val,
+                       std::ostream* log) {
+  check_train_inputs(config, train, val);
+  TrainConfig c = config;
+  if (c.nlls && c.augment.nlls_probability <= 0.0) c.augment.nlls_probability = 0.1;
+  if (!c.nlls) c.augment.nlls_probability = 0.0;
+  json record = json::parse(c.record_json.empty() ? "{}" : c.record_json);
+  record["nlls"] = c.nlls;
+  c.record_json = record.dump();
   torch::set_num_threads(c.threads);
   // LibTorch initialises parameters from its global generator: seed it right before building.
   torch::manual_seed(c.seed);
   TrainResult result;
   result.net = ImapNet(c.model);
   ImapNet& net = result.net;
-  torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(c.lr));
+  TrainHooks hooks;
+  hooks.module = net.ptr().get();
+  hooks.loss = [&](const SceneTensors& batch) {
+    return forward(net, batch, c.window, c.huber_delta, c.heading_weight).loss;
+  };
+  hooks.evaluate = [&](const WindowDataset& data, int batch_size) {
+    return evaluate(net, data, batch_size, c.huber_delta, c.heading_weight);
+  };
+  hooks.save_model = [&](const fs::path& out, const std::string& rec) { save_model(out, net, c.window, rec); };
+  hooks.header_json = header_json(c.model, c.window, "{}");
+  hooks.check_resume = [&](const std::string& header, const std::string& where) {
+    ImapConfig saved;
+    WindowConfig saved_window;
+    parse_header_json(header, where, &saved, &saved_window, nullptr);
+    if (saved.variant != c.model.variant)
+      IMAPSIM_FAIL(where, ": checkpoint variant '", to_string(saved.variant), "' differs from --variant '",
+                   to_string(c.model.variant), "'");
+  };
+  TrainHistory h = run_training(c, hooks, train, val, log);
+  result.epochs = std::move(h.epochs);
+  result.best_epoch = h.best_epoch;
+  return result;
+}
+
+TrainHistory run_training(const TrainConfig& c, const TrainHooks& hooks, const WindowDataset& train,
+                          const WindowDataset& val, std::ostream* log) {
+  check_train_inputs(c, train, val);
+  if (!hooks.module || !hooks.loss || !hooks.evaluate || !hooks.save_model || !hooks.check_resume)
+    IMAPSIM_FAIL("train: incomplete training hooks (a programming error)");
+  torch::set_num_threads(c.threads);
+  torch::nn::Module& net = *hooks.module;
+  TrainHistory result;
+  torch::optim::Adam opt(net.parameters(), torch::optim::AdamOptions(c.lr));
 
   const long per_epoch_all = static_cast<long>((train.size() + c.batch_size - 1) / c.batch_size);
   const long per_epoch = c.steps_per_epoch > 0 ? std::min<long>(c.steps_per_epoch, per_epoch_all) : per_epoch_all;
@@ -238,15 +289,10 @@ TrainResult train_imap(const TrainConfig& c, const WindowDataset& train, const W
     if (!ar.try_read("train_state", state) || !state.isString())
       IMAPSIM_FAIL(c.resume->string(), ": not an imapsim training checkpoint");
     const json st = json::parse(state.toStringRef());
-    ImapConfig saved;
-    WindowConfig saved_window;
-    parse_header_json(st.at("header").dump(), c.resume->string(), &saved, &saved_window, nullptr);
-    if (saved.variant != c.model.variant)
-      IMAPSIM_FAIL(c.resume->string(), ": checkpoint variant '", to_string(saved.variant), "' differs from --variant '",
-                   to_string(c.model.variant), "'");
+    hooks.check_resume(st.at("header").dump(), c.resume->string());
     torch::serialize::InputArchive model_ar, opt_ar;
     ar.read("model", model_ar), ar.read("optimizer", opt_ar);
-    net->load(model_ar);
+    net.load(model_ar);
     opt.load(opt_ar);
     step = st.at("step").get<long>();
     first_epoch = st.at("epoch").get<int>() + 1;
@@ -255,9 +301,7 @@ TrainResult train_imap(const TrainConfig& c, const WindowDataset& train, const W
     for (const auto& r : st.at("history")) result.epochs.push_back(from_json(r));
   }
 
-  AugmentConfig aug = c.augment;
-  if (c.nlls && aug.nlls_probability <= 0.0) aug.nlls_probability = 0.1;
-  if (!c.nlls) aug.nlls_probability = 0.0;
+  const AugmentConfig& aug = c.augment;
   const auto t_start = std::chrono::steady_clock::now();
   for (int epoch = first_epoch; epoch <= c.epochs; ++epoch) {
     const auto t_epoch = std::chrono::steady_clock::now();
@@ -265,7 +309,7 @@ TrainResult train_imap(const TrainConfig& c, const WindowDataset& train, const W
     std::iota(order.begin(), order.end(), 0);
     auto shuffle_rng = derived_rng(c.seed, static_cast<std::uint64_t>(epoch), 0);
     std::shuffle(order.begin(), order.end(), shuffle_rng);
-    net->train();
+    net.train();
     double loss_sum = 0.0;
     double lr = c.lr;
     for (long bi = 0; bi < per_epoch; ++bi) {
@@ -277,42 +321,45 @@ TrainResult train_imap(const TrainConfig& c, const WindowDataset& train, const W
       lr = lr_at(c, step, total);
       for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
       opt.zero_grad();
-      const Forward f = forward(net, batch, c.window, c.huber_delta, c.heading_weight);
-      f.loss.backward();
-      torch::nn::utils::clip_grad_norm_(net->parameters(), c.clip_norm);
+      const torch::Tensor loss = hooks.loss(batch);
+      loss.backward();
+      torch::nn::utils::clip_grad_norm_(net.parameters(), c.clip_norm);
       opt.step();
       ++step;
-      loss_sum += f.loss.item<double>();
+      loss_sum += loss.item<double>();
       if (c.progress)
         draw_progress(epoch, c.epochs, bi + 1, per_epoch, loss_sum / (bi + 1),
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count());
     }
     if (c.progress) std::cerr << "\n";
-    net->eval();
+    net.eval();
     EpochRecord rec;
     rec.epoch = epoch, rec.step = step, rec.lr = lr, rec.train_loss = loss_sum / std::max<long>(1, per_epoch);
-    rec.val = evaluate(net, val, c.batch_size, c.huber_delta, c.heading_weight);
+    rec.val = hooks.evaluate(val, c.batch_size);
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count();
     result.epochs.push_back(rec);
     const bool best = rec.val.fde_m < best_fde;
     if (best) {
       best_fde = rec.val.fde_m, result.best_epoch = epoch;
       json record = json::parse(c.record_json.empty() ? "{}" : c.record_json);
-      record["epoch"] = epoch, record["seed"] = c.seed, record["nlls"] = c.nlls;
+      record["epoch"] = epoch, record["seed"] = c.seed;
+      double train_seconds = 0.0;  // over every epoch so far, resumed ones included
+      for (const auto& r : result.epochs) train_seconds += r.seconds;
+      record["train_seconds"] = train_seconds;
       record["val"] = to_json(rec);
-      save_model(c.out, net, c.window, record.dump());
+      hooks.save_model(c.out, record.dump());
     }
     // Checkpoint after the epoch: model, optimizer (with Adam's moments and step counts) and
     // the history; the data order and augmentation derive from (seed, epoch, batch), so a
     // resumed run continues exactly as an uninterrupted one.
     {
       torch::serialize::OutputArchive ar, model_ar, opt_ar;
-      net->save(model_ar);
+      net.save(model_ar);
       opt.save(opt_ar);
       ar.write("model", model_ar);
       ar.write("optimizer", opt_ar);
       json st;
-      st["header"] = json::parse(header_json(c.model, c.window, "{}"));
+      st["header"] = json::parse(hooks.header_json);
       st["epoch"] = epoch, st["step"] = step, st["best_fde"] = best_fde, st["best_epoch"] = result.best_epoch;
       st["history"] = json::array();
       for (const auto& r : result.epochs) st["history"].push_back(to_json(r));

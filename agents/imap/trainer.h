@@ -6,6 +6,7 @@
 // kept at `out`, a resumable checkpoint at `out`.ckpt and a CSV log at `out`.csv.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -79,6 +80,48 @@ EvalStats evaluate(ImapNet& net, const WindowDataset& data, int batch_size, doub
 // one. `log` receives one line per epoch (may be null).
 TrainResult train_imap(const TrainConfig& config, const WindowDataset& train, const WindowDataset& val,
                        std::ostream* log);
+
+// The training loop shared with other model families (agents/sampp trains through it): the
+// model is reached only through these hooks; the data order, augmentation, learning-rate
+// schedule, clipping, validation, best model, checkpoint, CSV log, progress bar and resume are
+// this one code path. config.model, config.nlls and config.heading_weight are the IMAP path's.
+struct TrainHooks {
+  torch::nn::Module* module = nullptr;  // parameters to optimise and checkpoint (built and seeded)
+  std::function<torch::Tensor(const SceneTensors& batch)> loss;  // training loss of one batch
+  std::function<EvalStats(const WindowDataset& val, int batch_size)> evaluate;
+  std::function<void(const std::filesystem::path& out, const std::string& record_json)> save_model;
+  std::string header_json = "{}";  // describes the model inside checkpoints
+  // Throws Error (naming `where`) when a checkpoint's header does not fit this model.
+  std::function<void(const std::string& header_json, const std::string& where)> check_resume;
+};
+
+struct TrainHistory {
+  std::vector<EpochRecord> epochs;
+  int best_epoch = -1;
+};
+
+// The checks train_imap makes before building anything (output guard, empty data, sizes).
+void check_train_inputs(const TrainConfig& config, const WindowDataset& train, const WindowDataset& val);
+// Runs (or resumes) the loop; config.augment is used as given. Deterministic for a seed and
+// thread count when the module was built right after torch::manual_seed(config.seed).
+TrainHistory run_training(const TrainConfig& config, const TrainHooks& hooks, const WindowDataset& train,
+                          const WindowDataset& val, std::ostream* log);
+
+// Accumulates EvalStats from predicted positions, window by window (shared with agents/sampp).
+class PredictionMetrics {
+ public:
+  PredictionMetrics(const WindowConfig& window, double dt_s) : w_(window), dt_s_(dt_s) {}
+  // pred_xy [B, A, horizon, 2] for steps t0 + 1 .. t0 + horizon; valid [B, A, horizon]: the
+  // (agent, step) pairs that count; loss: the batch's loss, a mean over those pairs.
+  void add(const SceneTensors& batch, const torch::Tensor& pred_xy, const torch::Tensor& valid, double loss);
+  EvalStats result() const;
+
+ private:
+  WindowConfig w_;
+  double dt_s_;
+  EvalStats st_;
+  double loss_sum_ = 0, loss_n_ = 0, ade_ = 0, fde_ = 0, adem_ = 0, fdem_ = 0, cvade_ = 0, cvfde_ = 0;
+};
 
 // Paths of the side files written next to the model.
 std::filesystem::path checkpoint_path(const std::filesystem::path& out);
