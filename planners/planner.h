@@ -1,0 +1,76 @@
+#pragma once
+// The planners' common interface, designed for a receding-horizon controller:
+//   PlanResult r = planner.plan(problem, warm_start);   // r.actions [H, 2]
+//   apply r.actions[0]; next warm start = shift_plan(r.actions, 1).
+// A planner owns a Predictor (how the others move given an ego plan) and a CEM; the problem
+// carries the world tensors of this step and the reward's scene context. Everything runs
+// without autograd (CEM is derivative-free, appendix D).
+#include <memory>
+#include <string_view>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "planners/cem.h"
+#include "planners/predictor.h"
+#include "planners/reward.h"
+
+namespace imapsim::planners {
+
+struct PlanningProblem {
+  PlanningScene scene;
+  RewardContext reward;
+};
+
+// Settings every CEM-based planner shares.
+struct MpcConfig {
+  int horizon = 50;  // steps of dt (paper: 5 s)
+  CemConfig cem;
+  RewardWeights weights;
+  // Seeds the planner's CEM generator once, at construction: a sequence of plan() calls is
+  // reproducible for a seed (and a torch thread count), each plan drawing fresh samples.
+  std::uint64_t seed = 0;
+};
+
+struct PlanResult {
+  torch::Tensor actions;     // [H, 2] the plan (CEM mean after the last iteration), inside the bounds
+  torch::Tensor ego_states;  // [H, 5] the ego's states under `actions`, steps 1..H
+  // The others for the returned plan ([1, A, H, 5], mask [1, A, H]): reacting to it when the
+  // predictor is reactive (one more rollout after the search, as Algorithms 1 and 2 end).
+  Prediction prediction;
+  RewardTerms reward;        // of the returned plan against `prediction`, each [1]
+  CemRecord record;          // one entry per CEM iteration, in order
+  torch::Tensor best_sample; // [H, 2] best candidate scored during the search
+  double best_sample_reward = 0.0;
+  long predictor_calls = 0;  // predict() calls, the final one included
+  long predictor_rows = 0;   // candidate rows those calls rolled out
+  double wall_s = 0.0;
+  double total_reward() const { return reward.total.item<double>(); }
+};
+
+class Planner {
+ public:
+  virtual ~Planner() = default;
+  virtual std::string_view name() const = 0;
+  virtual const MpcConfig& config() const = 0;
+  // warm_start [H, 2] (e.g. shift_plan of the previous plan); undefined: zeros.
+  virtual PlanResult plan(const PlanningProblem& problem, const torch::Tensor& warm_start = {}) = 0;
+};
+
+// Receding-horizon warm start: drops the first `steps` actions and repeats the last one at the
+// end, keeping the length.
+torch::Tensor shift_plan(const torch::Tensor& actions, int steps = 1);
+
+namespace detail {
+// The CEM's start: the warm start (checked [H, 2], converted to `options`) or zeros.
+torch::Tensor initial_mean(const torch::Tensor& warm_start, int horizon, const torch::TensorOptions& options);
+// Scores ego candidates (states, actions) against a prediction.
+RewardTerms score(const MpcConfig& config, const PlanningProblem& problem, const torch::Tensor& ego_states,
+                  const torch::Tensor& ego_actions, const Prediction& prediction);
+// Final rollout and reward of the plan `actions`, plus the search diagnostics.
+PlanResult finish(const MpcConfig& config, const PlanningProblem& problem, Predictor& predictor,
+                  const torch::Tensor& actions, const Cem& cem);
+void check_problem(const PlanningProblem& problem);
+}  // namespace detail
+
+}  // namespace imapsim::planners
