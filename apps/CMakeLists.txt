@@ -1,6 +1,8 @@
 # The imapsim command line. Each subcommand is one cmd_<name>.cc (see apps/commands.h).
 set(IMAPSIM_APP_SOURCES main.cc)
 
+add_subdirectory(eval)
+
 # Shared by the subcommands and by tests/apps.
 imapsim_library(imapsim_app_support
   SOURCES episode_runner.cc metrics_report.cc progress_bar.cc
@@ -19,7 +21,7 @@ target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11
 target_link_libraries(imapsim PRIVATE imapsim_render imapsim_io)
 # imapsim train: the IMAP trainer (LibTorch, agents/imap).
 target_sources(imapsim PRIVATE cmd_train.cc cmd_eval.cc cmd_bench.cc)
-target_link_libraries(imapsim PRIVATE imapsim_imap nlohmann_json::nlohmann_json)
+target_link_libraries(imapsim PRIVATE imapsim_imap imapsim_prediction_eval nlohmann_json::nlohmann_json)
 imapsim_target_defaults(imapsim)
 # SAMPP baseline (agents/sampp) for train/eval, when that library is built.
 if(TARGET imapsim_sampp)

@@ -1,12 +1,158 @@
-// `imapsim eval`: placeholder while it is being written this session (replaced before the stop).
+// `imapsim eval prediction`: the paper's ablation table (Table 1) on a split of recorded scenes.
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+
+#include "agents/imap/scenario_dir.h"
 #include "apps/commands.h"
+#include "apps/eval/prediction_eval.h"
 #include "env/core/error.h"
+#include "env/io/scenario_loader.h"
+#include "render/output_path.h"
 
 namespace imapsim::apps {
 
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PredictionOptions {
+  std::string data;
+  std::string models_dir = "models";
+  std::vector<std::string> model_overrides;  // KEY=PATH
+  std::vector<std::string> rows;
+  std::string json;
+  bool windows = false;
+  bool force = false;
+  int max_agents = 16;
+  int batch_size = 32;
+  int bootstrap = 1000;
+  std::uint64_t seed = 0;
+  int threads = 1;
+  int max_files = 0;
+};
+
+bool has_json_scenes(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string n = e.path().filename().string();
+    if (n.ends_with(".json") || n.ends_with(".json.gz")) return true;
+  }
+  return false;
+}
+
+// A folder of JSON scenes, or anything the loader registry reads (a TFRecord, a zarr scene).
+std::vector<Scenario> load_eval_scenes(const std::string& spec, int max_files) {
+  if (fs::is_directory(spec) && has_json_scenes(spec)) return imap::load_scenario_dir(spec, max_files);
+  auto scenes = load_scenarios(spec);
+  if (max_files > 0 && static_cast<int>(scenes.size()) > max_files) scenes.resize(max_files);
+  return scenes;
+}
+
+int run_prediction(const PredictionOptions& o) {
+  torch::set_num_threads(o.threads);
+  std::map<std::string, std::string> files;
+  for (const auto& row : eval::table_rows())
+    if (!row.default_file.empty()) files[row.key] = (fs::path(o.models_dir) / row.default_file).string();
+  for (const auto& kv : o.model_overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) IMAPSIM_FAIL("--model '", kv, "': expected KEY=PATH, e.g. map=models/imap_map.pt");
+    const std::string key = kv.substr(0, eq);
+    if (!files.count(key)) IMAPSIM_FAIL("--model '", kv, "': unknown row '", key, "'");
+    files[key] = kv.substr(eq + 1);
+  }
+  std::set<std::string> wanted(o.rows.begin(), o.rows.end());
+  for (const auto& w : wanted) {
+    bool known = false;
+    for (const auto& row : eval::table_rows()) known |= row.key == w;
+    if (!known) IMAPSIM_FAIL("--rows: unknown row '", w, "'");
+  }
+  if (!o.json.empty()) prepare_output_file(o.json, o.force);
+
+  eval::PredictionEvalConfig config;
+  config.window.max_agents = o.max_agents;
+  config.all_windows = o.windows;
+  config.batch_size = o.batch_size;
+  config.bootstrap_resamples = o.bootstrap;
+  config.seed = o.seed;
+  std::cerr << "reading " << o.data << "\n";
+  const auto data = eval::evaluation_windows(load_eval_scenes(o.data, o.max_files), config);
+  if (data.size() == 0) IMAPSIM_FAIL(o.data, ": no scene has a 1 s history and a 3 s future to evaluate");
+
+  eval::PredictionReport report;
+  report.data = o.data;
+  report.scenes = static_cast<int>(data.num_scenes());
+  report.windows = static_cast<long>(data.size());
+  report.all_windows = o.windows;
+  report.bootstrap_resamples = o.bootstrap;
+  report.data_has_map = false;
+  for (std::size_t s = 0; s < data.num_scenes(); ++s) report.data_has_map |= !data.scene(s).road_graph.empty();
+
+  for (const auto& spec : eval::table_rows()) {
+    if (!wanted.empty() && !wanted.count(spec.key)) continue;
+    eval::RowResult row;
+    row.spec = spec;
+    std::unique_ptr<eval::Predictor> predictor;
+    if (spec.key == "cv") {
+      predictor = eval::make_constant_velocity_predictor();
+    } else {
+      row.file = files.at(spec.key);
+      if (!fs::exists(row.file)) {
+        row.note = row.file + " not found";
+        std::cerr << "warning: " << spec.label << ": " << row.note << "\n";
+        report.rows.push_back(std::move(row));
+        continue;
+      }
+      predictor = spec.key.starts_with("sampp") ? eval::make_sampp_predictor(row.file)
+                                                : eval::make_imap_predictor(row.file);
+    }
+    if (predictor->uses_map() && !report.data_has_map) row.note = "no map input";
+    std::cerr << "predicting " << spec.label << " ..." << std::flush;
+    eval::evaluate_row(*predictor, data, config, row);
+    row.available = true;
+    std::cerr << " " << row.seconds << " s\n";
+    report.rows.push_back(std::move(row));
+  }
+  const eval::SceneBootstrap boot(report.scenes, o.bootstrap, o.seed);
+  std::cout << eval::format_report(report, boot);
+  if (!o.json.empty()) {
+    std::ofstream out(o.json);
+    out << eval::report_json(report, boot).dump(2) << "\n";
+    if (!out) IMAPSIM_FAIL(o.json, ": cannot write");
+  }
+  return 0;
+}
+
+}  // namespace
+
 Handler register_eval(CLI::App& sub) {
-  sub.allow_extras();
-  return []() -> int { IMAPSIM_FAIL("imapsim eval is not implemented yet"); };
+  sub.require_subcommand(1);
+  auto* pred = sub.add_subcommand(
+      "prediction", "Ablation table: ADE/FDE at 3 s of the ego and of other agents for each predictor");
+  auto o = std::make_shared<PredictionOptions>();
+  pred->add_option("--data", o->data, "Folder of scenes (*.json, *.json.gz) or any scene file the loaders read")
+      ->required();
+  pred->add_option("--models", o->models_dir, "Folder of the model files (sampp.pt, imap_map.pt, ...)");
+  pred->add_option("--model", o->model_overrides, "Use this file for a row: KEY=PATH (keys: see --rows)");
+  pred->add_option("--rows", o->rows, "Rows to evaluate (default all): cv sampp sampp_plan no_interact interact map map_nlls")
+      ->delimiter(',');
+  pred->add_option("--json", o->json, "Also write the table as JSON to this file");
+  pred->add_flag("--windows", o->windows, "Every start step 10..60 with a full 3 s future (default: step 10 only)");
+  pred->add_flag("--force", o->force, "Overwrite an existing --json file");
+  pred->add_option("--max-agents", o->max_agents, "Agents per window: the ego and the nearest within 50 m (16: as in training)")
+      ->check(CLI::PositiveNumber);
+  pred->add_option("--batch-size", o->batch_size, "Windows per forward pass")->check(CLI::PositiveNumber);
+  pred->add_option("--bootstrap", o->bootstrap, "Bootstrap resamples over scenes")->check(CLI::PositiveNumber);
+  pred->add_option("--seed", o->seed, "Seed of the bootstrap draws");
+  pred->add_option("--threads", o->threads, "Torch threads")->check(CLI::PositiveNumber);
+  pred->add_option("--max-files", o->max_files, "Read at most this many scenes (0: all)");
+  return [o, pred]() -> int {
+    if (pred->parsed()) return run_prediction(*o);
+    IMAPSIM_FAIL("eval: name a subcommand (prediction)");
+  };
 }
 
 }  // namespace imapsim::apps

@@ -4,3 +4,8 @@ imapsim_test(apps_test
 # The CLI tests run the real binary.
 add_dependencies(apps_test imapsim)
 target_compile_definitions(apps_test PRIVATE IMAPSIM_BINARY="$<TARGET_FILE:imapsim>")
+
+# The prediction table (apps/eval): scoring, bootstrap, predictors on real scenes.
+imapsim_test(prediction_eval_test
+  SOURCES prediction_eval_test.cc
+  DEPS imapsim_prediction_eval)

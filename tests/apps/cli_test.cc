@@ -103,7 +103,7 @@ TEST(Cli, ConfigErrorsAreClearMessagesNotCrashes) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"run", "validate", "render"}) {
+  for (const char* sub : {"run", "validate", "render", "train", "eval prediction"}) {
     const CliResult r = imapsim(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
@@ -127,6 +127,42 @@ TEST(Cli, ValidateSkipsCorruptTfRecordsOnlyWhenAsked) {
   EXPECT_EQ(lenient.code, 0) << lenient.output;
   EXPECT_NE(lenient.output.find("skipped corrupt record"), std::string::npos) << lenient.output;
   EXPECT_NE(lenient.output.find("14 scene(s)"), std::string::npos) << lenient.output;
+}
+
+}  // namespace
+}  // namespace imapsim
+
+namespace imapsim {
+namespace {
+
+TEST(Cli, EvalPredictionPrintsTheTableAndWritesJson) {
+  const fs::path json = testing::temp_dir() / "table.json";
+  const CliResult r = imapsim("eval prediction --data scenarios/womd --rows cv,map --model map=/nonexistent/m.pt "
+                              "--json '" + json.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("Const. velocity"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/m.pt not found"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(testing::read_file(json));
+  ASSERT_EQ(j["rows"].size(), 2u);
+  EXPECT_EQ(j["rows"][0]["model"], "cv");
+  EXPECT_GT(j["rows"][0]["fde_others"].get<double>(), 0.0);
+  EXPECT_TRUE(j["rows"][1]["fde_others"].is_null());
+  // The JSON exists now: a second run refuses to overwrite it.
+  const CliResult again = imapsim("eval prediction --data scenarios/womd --rows cv --json '" + json.string() + "'");
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.output.find("--force"), std::string::npos) << again.output;
+}
+
+TEST(Cli, EvalPredictionRejectsUnknownRowsAndBadOverrides) {
+  const CliResult row = imapsim("eval prediction --data scenarios/womd --rows cv,bogus");
+  EXPECT_EQ(row.code, 1);
+  EXPECT_NE(row.output.find("bogus"), std::string::npos) << row.output;
+  const CliResult over = imapsim("eval prediction --data scenarios/womd --model map");
+  EXPECT_EQ(over.code, 1);
+  EXPECT_NE(over.output.find("KEY=PATH"), std::string::npos) << over.output;
+  const CliResult data = imapsim("eval prediction --data /nonexistent/scenes");
+  EXPECT_EQ(data.code, 1);
+  EXPECT_NE(data.output.find("/nonexistent/scenes"), std::string::npos) << data.output;
 }
 
 }  // namespace

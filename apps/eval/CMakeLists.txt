@@ -1,0 +1,8 @@
+# apps/eval: the prediction table of `imapsim eval prediction` (scoring, bootstrap, predictors).
+imapsim_library(imapsim_prediction_eval
+  SOURCES prediction_metrics.cc predictors.cc prediction_eval.cc
+  PUBLIC_DEPS imapsim_imap nlohmann_json::nlohmann_json)
+if(TARGET imapsim_sampp)
+  target_link_libraries(imapsim_prediction_eval PRIVATE imapsim_sampp)
+  target_compile_definitions(imapsim_prediction_eval PRIVATE IMAPSIM_HAVE_SAMPP=1)
+endif()

@@ -1,0 +1,153 @@
+#include "apps/eval/prediction_eval.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+#include "env/core/error.h"
+
+namespace imapsim::eval {
+
+imap::WindowDataset evaluation_windows(std::vector<Scenario> scenes, const PredictionEvalConfig& c) {
+  const int first = c.window.history_steps;
+  return imap::WindowDataset(std::move(scenes), c.window, first, c.all_windows ? 60 : first, 1);
+}
+
+void evaluate_row(Predictor& predictor, const imap::WindowDataset& data, const PredictionEvalConfig& c,
+                  RowResult& row) {
+  const auto start = std::chrono::steady_clock::now();
+  row.sums.assign(data.num_scenes(), SceneSums{});
+  const int current = c.window.history_steps;
+  for (std::size_t first = 0; first < data.size(); first += c.batch_size) {
+    const std::size_t n = std::min<std::size_t>(c.batch_size, data.size() - first);
+    std::vector<std::size_t> idx(n);
+    std::iota(idx.begin(), idx.end(), first);
+    std::vector<int> scene_of_row(n);
+    for (std::size_t i = 0; i < n; ++i) scene_of_row[i] = data.window(idx[i]).scene;
+    const auto batch = data.batch(idx);
+    const auto pred = predictor.predict(batch, current, c.window.horizon);
+    accumulate_errors(batch, pred, current, scene_of_row, c.selection, row.sums);
+  }
+  row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+namespace {
+
+std::string fmt(double v, int prec = 2) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
+  return buf;
+}
+
+std::string pad(const std::string& s, std::size_t w) { return s.size() >= w ? s : s + std::string(w - s.size(), ' '); }
+std::string lpad(const std::string& s, std::size_t w) { return s.size() >= w ? s : std::string(w - s.size(), ' ') + s; }
+
+std::string with_interval(double mean, const Interval& ci) {
+  if (!std::isfinite(mean)) return "n/a";
+  return fmt(mean) + " [" + fmt(ci.lo) + "," + fmt(ci.hi) + "]";
+}
+
+// The row each available row is compared with: the nearest available row above it.
+int previous_available(const PredictionReport& r, int i) {
+  for (int j = i - 1; j >= 0; --j)
+    if (r.rows[j].available) return j;
+  return -1;
+}
+
+}  // namespace
+
+std::string format_report(const PredictionReport& r, const SceneBootstrap& boot) {
+  std::ostringstream out;
+  out << "Prediction at 3 s on " << r.data << ": " << r.scenes << " scenes, " << r.windows << " windows ("
+      << (r.all_windows ? "start steps 10..60" : "start step 10") << "), single mode\n";
+  if (!r.data_has_map) out << "The data has no map: map models run with an empty map.\n";
+  if (!r.rows.empty() && r.rows.front().available) {
+    const auto& s = r.rows.front().sums;
+    out << "Agents scored: ego " << column_mean(s, kEgo).count << ", others " << column_mean(s, kOthers).count
+        << ", others moving > 1 m/s " << column_mean(s, kMoving).count << "\n";
+  }
+  out << "Others columns: mean [95% bootstrap interval over scenes, " << r.bootstrap_resamples << " resamples]\n\n";
+  const std::size_t w0 = 16, w1 = 8, w2 = 19;
+  out << pad("model", w0) << lpad("ADE^e", w1) << lpad("FDE^e", w1) << "  " << pad("ADE^-e", w2) << pad("FDE^-e", w2)
+      << pad("ADE^-e(>1m/s)", w2) << pad("FDE^-e(>1m/s)", w2) << "\n";
+  for (const auto& row : r.rows) {
+    out << pad(row.spec.label, w0);
+    if (!row.available) {
+      out << "  n/a: " << row.note << "\n";
+      continue;
+    }
+    const auto ego = column_mean(row.sums, kEgo), oth = column_mean(row.sums, kOthers),
+               mov = column_mean(row.sums, kMoving);
+    out << lpad(fmt(ego.ade), w1) << lpad(fmt(ego.fde), w1) << "  "
+        << pad(with_interval(oth.ade, boot.interval(row.sums, kOthers, false)), w2)
+        << pad(with_interval(oth.fde, boot.interval(row.sums, kOthers, true)), w2)
+        << pad(with_interval(mov.ade, boot.interval(row.sums, kMoving, false)), w2)
+        << pad(with_interval(mov.fde, boot.interval(row.sums, kMoving, true)), w2);
+    if (!row.note.empty()) out << "  (" << row.note << ")";
+    out << "\n";
+  }
+  out << "\nPaired differences, row minus the row above (95% bootstrap over scenes; < 0 is better):\n";
+  for (int i = 0; i < static_cast<int>(r.rows.size()); ++i) {
+    const int j = previous_available(r, i);
+    if (!r.rows[i].available || j < 0) continue;
+    const auto& a = r.rows[i].sums;
+    const auto& b = r.rows[j].sums;
+    auto diff = [&](Column c, bool fde) {
+      const auto ma = column_mean(a, c), mb = column_mean(b, c);
+      const double d = fde ? ma.fde - mb.fde : ma.ade - mb.ade;
+      const auto ci = boot.paired_difference(a, b, c, fde);
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "%+.3f [%+.3f,%+.3f]", d, ci.lo, ci.hi);
+      return std::string(buf);
+    };
+    out << "  " << pad(r.rows[i].spec.label + " vs " + r.rows[j].spec.label, 32) << " FDE^-e " << diff(kOthers, true)
+        << "   FDE^-e(>1m/s) " << diff(kMoving, true) << "\n";
+  }
+  return out.str();
+}
+
+nlohmann::json report_json(const PredictionReport& r, const SceneBootstrap& boot) {
+  using nlohmann::json;
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  auto interval = [&](const Interval& ci) { return json::array({num(ci.lo), num(ci.hi)}); };
+  json rows = json::array();
+  for (int i = 0; i < static_cast<int>(r.rows.size()); ++i) {
+    const auto& row = r.rows[i];
+    json j = {{"model", row.spec.key}, {"label", row.spec.label}, {"file", row.file},
+              {"available", row.available}, {"note", row.note}};
+    const char* names[kNumColumns] = {"ego", "others", "others_moving"};
+    for (int c = 0; c < kNumColumns; ++c) {
+      const auto col = static_cast<Column>(c);
+      if (!row.available) {
+        j[std::string("ade_") + names[c]] = nullptr, j[std::string("fde_") + names[c]] = nullptr;
+        continue;
+      }
+      const auto m = column_mean(row.sums, col);
+      j[std::string("ade_") + names[c]] = num(m.ade);
+      j[std::string("fde_") + names[c]] = num(m.fde);
+      j[std::string("count_") + names[c]] = m.count;
+      j[std::string("ade_") + names[c] + "_ci95"] = interval(boot.interval(row.sums, col, false));
+      j[std::string("fde_") + names[c] + "_ci95"] = interval(boot.interval(row.sums, col, true));
+    }
+    const int prev = previous_available(r, i);
+    if (row.available && prev >= 0) {
+      j["paired_vs"] = r.rows[prev].spec.key;
+      for (int c = 1; c < kNumColumns; ++c) {
+        const auto col = static_cast<Column>(c);
+        j[std::string("fde_") + names[c] + "_minus_prev_ci95"] =
+            interval(boot.paired_difference(row.sums, r.rows[prev].sums, col, true));
+        j[std::string("ade_") + names[c] + "_minus_prev_ci95"] =
+            interval(boot.paired_difference(row.sums, r.rows[prev].sums, col, false));
+      }
+    }
+    j["seconds"] = row.seconds;
+    rows.push_back(std::move(j));
+  }
+  return {{"data", r.data}, {"scenes", r.scenes}, {"windows", r.windows}, {"all_windows", r.all_windows},
+          {"data_has_map", r.data_has_map}, {"bootstrap_resamples", r.bootstrap_resamples}, {"rows", rows}};
+}
+
+}  // namespace imapsim::eval

@@ -1,0 +1,96 @@
+#include "apps/eval/predictors.h"
+
+#include "agents/imap/model_io.h"
+#include "agents/imap/torch_unicycle.h"
+#include "env/core/error.h"
+#if IMAPSIM_HAVE_SAMPP
+#include "agents/sampp/sampp.h"
+#endif
+
+namespace imapsim::eval {
+
+namespace {
+
+class ConstantVelocity final : public Predictor {
+ public:
+  explicit ConstantVelocity(double dt) : dt_(dt) {}
+  torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) override {
+    auto s = scene.states.select(2, current);                       // [B, A, 5]
+    auto vel = s.narrow(-1, imap::kCos, 2) * s.narrow(-1, imap::kSpeed, 1);  // [B, A, 2]
+    auto k = torch::arange(1, horizon + 1, s.options()).view({1, 1, horizon, 1}) * dt_;
+    return s.narrow(-1, imap::kX, 2).unsqueeze(2) + vel.unsqueeze(2) * k;
+  }
+
+ private:
+  double dt_;
+};
+
+class ImapRollout final : public Predictor {
+ public:
+  explicit ImapRollout(const std::filesystem::path& file) : model_(imap::load_model(file)) {
+    model_.net->eval();
+  }
+  torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) override {
+    torch::InferenceMode guard;
+    auto enc = imap::encode_history(model_.net, scene, current, model_.window.history_steps);
+    imap::RolloutOptions o;
+    o.horizon = horizon;
+    auto r = imap::rollout(model_.net, enc, o);
+    return r.states.narrow(-1, imap::kX, 2);
+  }
+  bool uses_map() const override { return model_.config.variant == imap::Variant::kMap; }
+
+ private:
+  imap::LoadedModel model_;
+};
+
+#if IMAPSIM_HAVE_SAMPP
+class SamppDecoder final : public Predictor {
+ public:
+  explicit SamppDecoder(const std::filesystem::path& file) : model_(sampp::load_sampp(file)) {
+    model_.net->eval();
+  }
+  torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) override {
+    torch::InferenceMode guard;
+    auto p = sampp::predict_positions(model_.net, scene, current);
+    IMAPSIM_CHECK(p.size(2) >= horizon, "SAMPP model predicts ", p.size(2), " steps, the table needs ", horizon);
+    return p.narrow(2, 0, horizon);
+  }
+
+ private:
+  sampp::LoadedSampp model_;
+};
+#endif
+
+}  // namespace
+
+std::unique_ptr<Predictor> make_constant_velocity_predictor(double dt_s) {
+  return std::make_unique<ConstantVelocity>(dt_s);
+}
+
+std::unique_ptr<Predictor> make_imap_predictor(const std::filesystem::path& model_file) {
+  return std::make_unique<ImapRollout>(model_file);
+}
+
+std::unique_ptr<Predictor> make_sampp_predictor(const std::filesystem::path& model_file) {
+#if IMAPSIM_HAVE_SAMPP
+  return std::make_unique<SamppDecoder>(model_file);
+#else
+  IMAPSIM_FAIL(model_file.string(), ": this build has no SAMPP (agents/sampp was not built)");
+#endif
+}
+
+const std::vector<RowSpec>& table_rows() {
+  static const std::vector<RowSpec> rows = {
+      {"cv", "Const. velocity", ""},
+      {"sampp", "SAMPP*", "sampp.pt"},
+      {"sampp_plan", "SAMPP*(plan)", "sampp_plan.pt"},
+      {"no_interact", "No Interact.", "imap_no_interact.pt"},
+      {"interact", "+Interact.", "imap_interact.pt"},
+      {"map", "+Map", "imap_map.pt"},
+      {"map_nlls", "+NLLS", "imap_map_nlls.pt"},
+  };
+  return rows;
+}
+
+}  // namespace imapsim::eval

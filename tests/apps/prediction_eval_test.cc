@@ -1,0 +1,182 @@
+// The prediction table's scoring, bootstrap and predictors (apps/eval).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "agents/imap/model_io.h"
+#include "agents/imap/scenario_dir.h"
+#include "agents/imap/torch_unicycle.h"
+#include "apps/eval/prediction_eval.h"
+#include "env/core/error.h"
+#include "tests/support/test_data.h"
+
+namespace imapsim::eval {
+namespace {
+
+constexpr int kCurrent = 10, kHorizon = 30, kSteps = kCurrent + 1 + kHorizon;
+
+// Three agents driving straight along +x at constant speed: 0 = ego (from the origin), 1 at
+// y = 5 m, 2 at y = -5 m. Speeds 10, 0.5 and 8 m/s.
+imap::SceneTensors straight_scene() {
+  imap::SceneTensors s;
+  const float speed[3] = {10.0f, 0.5f, 8.0f}, y[3] = {0.0f, 5.0f, -5.0f};
+  s.states = torch::zeros({1, 3, kSteps, imap::kStateDim});
+  s.valid = torch::ones({1, 3, kSteps});
+  s.attr = torch::zeros({1, 3, imap::kAgentAttrDim});
+  for (int a = 0; a < 3; ++a)
+    for (int t = 0; t < kSteps; ++t) {
+      auto st = s.states[0][a][t];
+      st[imap::kX] = speed[a] * 0.1f * (t - kCurrent);
+      st[imap::kY] = y[a];
+      st[imap::kCos] = 1.0f;
+      st[imap::kSpeed] = speed[a];
+    }
+  s.map_points = torch::zeros({1, 1, 2, imap::kMapPointDim});
+  s.map_mask = torch::zeros({1, 1, 2});
+  return s;
+}
+
+torch::Tensor logged_future(const imap::SceneTensors& s) {
+  return s.states.narrow(2, kCurrent + 1, kHorizon).narrow(-1, 0, 2).clone();
+}
+
+TEST(PredictionMetrics, PerfectPredictionScoresZeroAndSelectsColumns) {
+  const auto s = straight_scene();
+  std::vector<SceneSums> sums(1);
+  const int rows[] = {0};
+  accumulate_errors(s, logged_future(s), kCurrent, rows, {}, sums);
+  EXPECT_EQ(sums[0][kEgo].count, 1);
+  EXPECT_EQ(sums[0][kOthers].count, 2);
+  EXPECT_EQ(sums[0][kMoving].count, 1);  // agent 1 drives at 0.5 m/s
+  EXPECT_EQ(sums[0][kOthers].fde, 0.0);
+}
+
+TEST(PredictionMetrics, ConstantOffsetGivesThatError) {
+  const auto s = straight_scene();
+  auto pred = logged_future(s);
+  pred.select(-1, 1) += 2.0f;  // 2 m to the side at every step
+  std::vector<SceneSums> sums(1);
+  const int rows[] = {0};
+  accumulate_errors(s, pred, kCurrent, rows, {}, sums);
+  const auto m = column_mean(sums, kOthers);
+  EXPECT_NEAR(m.ade, 2.0, 1e-6);
+  EXPECT_NEAR(m.fde, 2.0, 1e-6);
+}
+
+TEST(PredictionMetrics, OthersNeedTheWholeWindowTheEgoOnlyTheFuture) {
+  auto s = straight_scene();
+  s.valid[0][0][0] = 0.0f;  // ego missing at the first history step: still scored
+  s.valid[0][2][3] = 0.0f;  // agent 2 missing in its history: not an "other"
+  std::vector<SceneSums> sums(1);
+  const int rows[] = {0};
+  accumulate_errors(s, logged_future(s), kCurrent, rows, {}, sums);
+  EXPECT_EQ(sums[0][kEgo].count, 1);
+  EXPECT_EQ(sums[0][kOthers].count, 1);
+  s.valid[0][0][kSteps - 1] = 0.0f;  // ego missing at the last future step: not scored
+  std::vector<SceneSums> again(1);
+  accumulate_errors(s, logged_future(s), kCurrent, rows, {}, again);
+  EXPECT_EQ(again[0][kEgo].count, 0);
+}
+
+TEST(PredictionMetrics, NonFinitePredictionIsAnErrorNamingTheAgent) {
+  const auto s = straight_scene();
+  auto pred = logged_future(s);
+  pred[0][2][4][0] = NAN;
+  std::vector<SceneSums> sums(1);
+  const int rows[] = {0};
+  try {
+    accumulate_errors(s, pred, kCurrent, rows, {}, sums);
+    FAIL() << "expected an error";
+  } catch (const imapsim::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("agent 2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Predictors, ConstantVelocityIsExactOnStraightConstantSpeedMotion) {
+  const auto s = straight_scene();
+  auto cv = make_constant_velocity_predictor();
+  const auto pred = cv->predict(s, kCurrent, kHorizon);
+  EXPECT_LT((pred - logged_future(s)).abs().max().item<float>(), 1e-4);
+}
+
+TEST(Bootstrap, IntervalsBracketTheMeanAndIdenticalRowsDifferByZero) {
+  std::vector<SceneSums> a(5);
+  for (int i = 0; i < 5; ++i) a[i][kOthers] = {1.0 * i, 2.0 * i, 1};
+  const SceneBootstrap boot(5, 500, 3);
+  const auto ci = boot.interval(a, kOthers, true);
+  const double mean = column_mean(a, kOthers).fde;
+  EXPECT_LT(ci.lo, mean);
+  EXPECT_GT(ci.hi, mean);
+  const auto d = boot.paired_difference(a, a, kOthers, true);
+  EXPECT_EQ(d.lo, 0.0);
+  EXPECT_EQ(d.hi, 0.0);
+  // A row better by exactly 0.5 m in every scene: the paired interval is that, with no width.
+  auto b = a;
+  for (auto& s : b) s[kOthers].fde -= 0.5;
+  const auto d2 = boot.paired_difference(b, a, kOthers, true);
+  EXPECT_NEAR(d2.lo, -0.5, 1e-12);
+  EXPECT_NEAR(d2.hi, -0.5, 1e-12);
+}
+
+TEST(Bootstrap, SameSeedSameIntervals) {
+  std::vector<SceneSums> a(7);
+  for (int i = 0; i < 7; ++i) a[i][kMoving] = {0.3 * i * i, 1.0 + i, 1 + i};
+  const SceneBootstrap x(7, 200, 11), y(7, 200, 11);
+  EXPECT_EQ(x.interval(a, kMoving, false).lo, y.interval(a, kMoving, false).lo);
+  EXPECT_EQ(x.interval(a, kMoving, false).hi, y.interval(a, kMoving, false).hi);
+}
+
+// The whole row on real scenes: a random (untrained) IMAP model and CV over the same windows,
+// the JSON carries the keys, and rows share the agent selection.
+TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
+  torch::manual_seed(0);
+  imap::ImapConfig mc;
+  mc.variant = imap::Variant::kMap;
+  imap::ImapNet net(mc);
+  const auto file = testing::temp_dir() / "random_map.pt";
+  imap::save_model(file, net, imap::WindowConfig{});
+  auto scenes = imap::load_scenario_dir(testing::shared_data_dir() / "womd" / "val", 2);
+  PredictionEvalConfig config;
+  config.all_windows = true;
+  config.batch_size = 16;
+  const auto data = evaluation_windows(std::move(scenes), config);
+  ASSERT_GT(data.size(), 40u);  // two 91-step scenes, start steps 10..60
+  PredictionReport report;
+  report.scenes = static_cast<int>(data.num_scenes());
+  report.windows = static_cast<long>(data.size());
+  RowResult cv_row, imap_row;
+  cv_row.spec = table_rows().front();
+  imap_row.spec = table_rows().back();
+  auto cv = make_constant_velocity_predictor();
+  auto policy = make_imap_predictor(file);
+  EXPECT_TRUE(policy->uses_map());
+  evaluate_row(*cv, data, config, cv_row);
+  evaluate_row(*policy, data, config, imap_row);
+  cv_row.available = imap_row.available = true;
+  for (int c = 0; c < kNumColumns; ++c) {
+    EXPECT_EQ(column_mean(cv_row.sums, static_cast<Column>(c)).count,
+              column_mean(imap_row.sums, static_cast<Column>(c)).count);
+  }
+  EXPECT_GT(column_mean(cv_row.sums, kOthers).count, 0);
+  EXPECT_GT(column_mean(cv_row.sums, kOthers).fde, 0.0);
+  EXPECT_NE(column_mean(cv_row.sums, kOthers).fde, column_mean(imap_row.sums, kOthers).fde);
+  report.rows = {cv_row, imap_row};
+  RowResult missing;
+  missing.spec = table_rows()[1];
+  missing.note = "sampp.pt not found";
+  report.rows.insert(report.rows.begin() + 1, missing);
+  const SceneBootstrap boot(report.scenes, 100, 0);
+  const auto j = report_json(report, boot);
+  ASSERT_EQ(j["rows"].size(), 3u);
+  for (const char* key : {"model", "ade_ego", "fde_ego", "ade_others", "fde_others", "ade_others_moving",
+                          "fde_others_moving"})
+    for (const auto& row : j["rows"]) EXPECT_TRUE(row.contains(key)) << key;
+  EXPECT_TRUE(j["rows"][1]["fde_others"].is_null());
+  EXPECT_EQ(j["rows"][2]["paired_vs"], "cv");  // compared with the nearest available row above
+  const std::string text = format_report(report, boot);
+  EXPECT_NE(text.find("+NLLS"), std::string::npos) << text;
+  EXPECT_NE(text.find("n/a: sampp.pt not found"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace imapsim::eval
