@@ -1,0 +1,3 @@
+imapsim_test(sampp_test
+  SOURCES sampp_model_test.cc sampp_trainer_test.cc
+  DEPS imapsim_sampp)
