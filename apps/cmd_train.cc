@@ -1,4 +1,5 @@
-// `imapsim train`: model-based imitation learning of the IMAP policy (agents/imap/trainer.h).
+// `imapsim train`: model-based imitation learning of the IMAP policy (agents/imap/trainer.h),
+// or the SAMPP* / SAMPP*(plan) baselines (agents/sampp/sampp_trainer.h) through the same loop.
 #include <unistd.h>
 
 #include <iostream>
@@ -6,6 +7,9 @@
 
 #include "agents/imap/scenario_dir.h"
 #include "agents/imap/trainer.h"
+#ifdef IMAPSIM_HAVE_SAMPP
+#include "agents/sampp/sampp_trainer.h"
+#endif
 #include "apps/commands.h"
 #include "env/core/error.h"
 
@@ -33,9 +37,9 @@ struct TrainOptions {
 
 Handler register_train(CLI::App& sub) {
   auto o = std::make_shared<TrainOptions>();
-  sub.add_option("--model", o->model, "Model family: imap (sampp, sampp_plan: not implemented yet)")
+  sub.add_option("--model", o->model, "Model family: imap, sampp (SAMPP*), sampp_plan (SAMPP*(plan))")
       ->check(CLI::IsMember({"imap", "sampp", "sampp_plan"}));
-  sub.add_option("--variant", o->variant, "IMAP variant: no_interact, interact, map, map_nlls")
+  sub.add_option("--variant", o->variant, "IMAP variant: no_interact, interact, map, map_nlls (--model imap only)")
       ->check(CLI::IsMember({"no_interact", "interact", "map", "map_nlls"}));
   sub.add_option("--data", o->data, "Directory of training scenarios (*.json, *.json.gz)")->required();
   sub.add_option("--val", o->val, "Directory of validation scenarios")->required();
@@ -54,15 +58,17 @@ Handler register_train(CLI::App& sub) {
   sub.add_flag("--force", o->force, "Overwrite an existing model file");
   sub.add_flag("--no-augment", o->no_augment, "Disable the paper's augmentation");
   return [o]() -> int {
-    if (o->model != "imap")
-      IMAPSIM_FAIL("--model ", o->model, " is not implemented yet (only --model imap is)");
+    const bool is_sampp = o->model != "imap";
+#ifndef IMAPSIM_HAVE_SAMPP
+    if (is_sampp) IMAPSIM_FAIL("--model ", o->model, ": this imapsim was built without agents/sampp");
+#endif
     bool nlls = false;
     const auto variant = imap::parse_variant(o->variant, &nlls);
     if (!variant) IMAPSIM_FAIL("--variant '", o->variant, "' is unknown");
     imap::TrainConfig c;
     c.model.variant = *variant;
-    c.nlls = nlls;
-    c.augment = o->no_augment ? imap::AugmentConfig{} : imap::AugmentConfig::paper(nlls);
+    c.nlls = is_sampp ? false : nlls;
+    c.augment = o->no_augment ? imap::AugmentConfig{} : imap::AugmentConfig::paper(c.nlls);
     c.window.max_agents = o->max_agents;
     c.window.max_polylines = o->max_polylines;
     c.epochs = o->epochs, c.batch_size = o->batch_size, c.steps_per_epoch = o->steps_per_epoch;
@@ -73,18 +79,33 @@ Handler register_train(CLI::App& sub) {
     // Checked before reading any data, so a refusal is immediate.
     if (!c.resume && !c.force && std::filesystem::exists(c.out))
       IMAPSIM_FAIL(c.out.string(), ": model file already exists; pass --force to overwrite it or --resume to continue");
-    nlohmann::json record = {{"data", o->data}, {"val", o->val}, {"variant", o->variant},
-                             {"epochs", o->epochs}, {"batch_size", o->batch_size}, {"lr", o->lr},
-                             {"threads", o->threads}};
+    nlohmann::json record = {{"data", o->data}, {"val", o->val}, {"model", o->model},
+                             {"variant", is_sampp ? o->model : o->variant}, {"epochs", o->epochs},
+                             {"batch_size", o->batch_size}, {"lr", o->lr}, {"threads", o->threads},
+                             {"augment", !o->no_augment}};
     c.record_json = record.dump();
     std::cerr << "reading " << o->data << " and " << o->val << "\n";
     imap::WindowDataset train(imap::load_scenario_dir(o->data, o->max_files), c.window, 10, 60, 1);
     imap::WindowDataset val(imap::load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
     std::cerr << "train: " << train.size() << " windows from " << train.num_scenes() << " scenes; val: "
               << val.size() << " windows from " << val.num_scenes() << " scenes\n";
-    const auto result = imap::train_imap(c, train, val, &std::cout);
-    if (result.best_epoch > 0) {
-      const auto& b = result.epochs.at(result.best_epoch - 1 - (result.epochs.front().epoch - 1));
+    std::vector<imap::EpochRecord> epochs;
+    int best_epoch = -1;
+    if (!is_sampp) {
+      auto result = imap::train_imap(c, train, val, &std::cout);
+      epochs = std::move(result.epochs), best_epoch = result.best_epoch;
+    } else {
+#ifdef IMAPSIM_HAVE_SAMPP
+      sampp::SamppTrainConfig sc;
+      sc.model.variant = *sampp::parse_sampp_variant(o->model);
+      sc.model.history_steps = c.window.history_steps, sc.model.horizon = c.window.horizon;
+      sc.train = c;
+      auto result = sampp::train_sampp(sc, train, val, &std::cout);
+      epochs = std::move(result.epochs), best_epoch = result.best_epoch;
+#endif
+    }
+    if (best_epoch > 0) {
+      const auto& b = epochs.at(best_epoch - 1 - (epochs.front().epoch - 1));
       std::cout << "best epoch " << b.epoch << ": val ADE " << b.val.ade_m << " m, FDE " << b.val.fde_m
                 << " m -> " << c.out.string() << "\n";
     }
