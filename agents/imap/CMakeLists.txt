@@ -9,7 +9,7 @@ foreach(t ${_imap_torch_targets})
 endforeach()
 
 imapsim_library(imapsim_imap
-  SOURCES torch_unicycle.cc imap_model.cc rollout.cc dataset.cc nlls.cc trainer.cc
+  SOURCES torch_unicycle.cc imap_model.cc rollout.cc featurize.cc dataset.cc nlls.cc trainer.cc
           model_io.cc scenario_dir.cc
   PUBLIC_DEPS imapsim_env_core ${TORCH_LIBRARIES}
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

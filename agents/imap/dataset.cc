@@ -11,16 +11,6 @@
 
 namespace imapsim::imap {
 
-int light_class(SignalState s) {
-  switch (s) {
-    case SignalState::kArrowStop: case SignalState::kStop: case SignalState::kFlashingStop: return 0;
-    case SignalState::kArrowCaution: case SignalState::kCaution: case SignalState::kFlashingCaution: return 1;
-    case SignalState::kArrowGo: case SignalState::kGo: return 2;
-    case SignalState::kUnknown: return 3;
-  }
-  return -1;
-}
-
 WindowDataset::WindowDataset(std::vector<Scenario> scenes, const WindowConfig& cfg, int t0_min,
                              int t0_max, int t0_stride)
     : config_(cfg) {
@@ -32,28 +22,7 @@ WindowDataset::WindowDataset(std::vector<Scenario> scenes, const WindowConfig& c
     if (!sc.has_future() || sc.num_steps < t0_min + cfg.horizon + 1) continue;
     if (sc.ego_index < 0) choose_ego(sc);
     SceneData data;
-    const auto polylines = sc.road_graph.polylines();
-    for (int pi = 0; pi < static_cast<int>(polylines.size()); ++pi) {
-      const auto& pts = polylines[pi].points_m;
-      const int n = static_cast<int>(pts.size());
-      if (n == 0) continue;
-      std::vector<Vec2> dir(pts.size());
-      for (int k = 0; k < n; ++k) {
-        Vec2 d = n == 1 ? Vec2{} : (k + 1 < n ? pts[k + 1] - pts[k] : pts[k] - pts[k - 1]);
-        const double len = d.norm();
-        dir[k] = len > 1e-9 ? (1.0 / len) * d : Vec2{};
-      }
-      // Segments of P points overlapping by one point, so no piece of the line is lost.
-      for (int first = 0; first < n; first += p - 1) {
-        const int last = std::min(n, first + p);
-        Segment seg;
-        seg.polyline = pi;
-        seg.points_m.assign(pts.begin() + first, pts.begin() + last);
-        seg.dir.assign(dir.begin() + first, dir.begin() + last);
-        data.segments.push_back(std::move(seg));
-        if (last == n) break;
-      }
-    }
+    data.segments = split_map(sc.road_graph, p);
     const int scene_index = static_cast<int>(scenes_.size());
     const int t0_last = std::min(t0_max, sc.num_steps - 1 - cfg.horizon);
     for (int t0 = t0_min; t0 <= t0_last; t0 += t0_stride)
@@ -95,15 +64,13 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
 
   // Agents: the centre first, then the nearest others valid at t0 within the radius.
   const Vec2 cpos = ct.position_m[t0];
-  std::vector<std::pair<double, int>> others;
-  for (int i = 0; i < static_cast<int>(sc.tracks.size()); ++i) {
-    if (i == centre || !sc.tracks[i].valid_at(t0)) continue;
-    const double d = (sc.tracks[i].position_m[t0] - cpos).norm();
-    if (d <= c.agent_radius_m) others.push_back({d, i});
-  }
-  std::sort(others.begin(), others.end());
+  const int n = static_cast<int>(sc.tracks.size());
+  std::vector<Vec2> positions(n);
+  std::vector<std::uint8_t> present(n, 0);
+  for (int i = 0; i < n; ++i)
+    if (sc.tracks[i].valid_at(t0)) positions[i] = sc.tracks[i].position_m[t0], present[i] = 1;
   std::vector<int> agents{centre};
-  for (const auto& [d, i] : others) {
+  for (int i : nearest_others(positions, present, centre, c.agent_radius_m)) {
     if (static_cast<int>(agents.size()) >= c.max_agents) break;
     agents.push_back(i);
   }
@@ -115,17 +82,10 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
     for (int k = 0; k < steps; ++k) {
       const int t = first + k;
       if (!tr.valid_at(t)) continue;
-      const Vec2 p = frame.apply(tr.position_m[t]);
-      const double h = tr.heading_rad[t] + frame.yaw_rad;
-      float* s = states + (ai * steps + k) * kStateDim;
-      s[kX] = static_cast<float>(p.x), s[kY] = static_cast<float>(p.y);
-      s[kCos] = static_cast<float>(std::cos(h)), s[kSin] = static_cast<float>(std::sin(h));
-      s[kSpeed] = static_cast<float>(tr.velocity_mps[t].norm());
+      put_logged_state(tr, t, frame, states + (ai * steps + k) * kStateDim);
       valid[ai * steps + k] = 1.0f;
     }
-    float* at = attr + ai * kAgentAttrDim;
-    at[0] = static_cast<float>(tr.length_m), at[1] = static_cast<float>(tr.width_m);
-    at[2 + static_cast<int>(tr.type)] = 1.0f;
+    put_attributes(tr, attr + ai * kAgentAttrDim);
   }
 
   // NLLS: perturb one agent valid over the whole future at t0 and train on a feasible
@@ -161,34 +121,10 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
     }
   }
 
-  // Map: the segments nearest to the centre (scene frame distances), up to max_polylines.
-  std::vector<std::pair<double, int>> near;
-  for (int si = 0; si < static_cast<int>(sd.segments.size()); ++si) {
-    double best = 1e300;
-    for (const Vec2& q : sd.segments[si].points_m) best = std::min(best, (q - cpos).norm());
-    if (best <= c.map_radius_m) near.push_back({best, si});
-  }
-  std::sort(near.begin(), near.end());
-  const int p = c.points_per_segment;
-  const auto polylines = sc.road_graph.polylines();
-  for (int li = 0; li < static_cast<int>(std::min<std::size_t>(near.size(), c.max_polylines)); ++li) {
-    const Segment& seg = sd.segments[near[li].second];
-    const Polyline& pl = polylines[seg.polyline];
-    int light = -1;
-    if (pl.type == RoadType::kLane)
-      for (const auto& tl : sc.traffic_lights)
-        if (tl.lane_id == pl.id && t0 < static_cast<int>(tl.state.size())) light = light_class(tl.state[t0]);
-    for (int k = 0; k < static_cast<int>(seg.points_m.size()); ++k) {
-      float* f = points + (li * p + k) * kMapPointDim;
-      const Vec2 q = frame.apply(seg.points_m[k]);
-      const Vec2 u = frame.rotate(seg.dir[k]);
-      f[0] = static_cast<float>(q.x), f[1] = static_cast<float>(q.y);
-      f[2] = static_cast<float>(u.x), f[3] = static_cast<float>(u.y);
-      if (light >= 0) f[4 + light] = 1.0f;
-      f[4 + kNumLightClasses + static_cast<int>(pl.type)] = 1.0f;
-      pmask[li * p + k] = 1.0f;
-    }
-  }
+  // Map: the segments nearest to the centre (scene frame distances), up to max_polylines, with
+  // the traffic lights of t0.
+  const auto chosen = nearest_segments(sd.segments, cpos, c.map_radius_m, c.max_polylines);
+  put_map(sc, sd.segments, chosen, frame, t0, c.points_per_segment, points, pmask);
 }
 
 SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt19937_64* rng,

@@ -10,12 +10,14 @@
 //   valid  [B, A, T]; attr [B, A, 6] = [length_m, width_m, type one-hot]
 //   map_points [B, L, P, 15] = [x_m, y_m, ux, uy, light one-hot (stop, caution, go, unknown),
 //   road type one-hot]; (ux, uy) is the unit direction to the next point of the polyline.
-// Invalid samples are zero in every tensor (never the data's -10000 fillers).
+// Invalid samples are zero in every tensor (never the data's -10000 fillers). The per-window
+// featurisation lives in featurize.h, shared with the closed-loop controller.
 #include <cstdint>
 #include <random>
 #include <span>
 #include <vector>
 
+#include "agents/imap/featurize.h"
 #include "agents/imap/rollout.h"
 #include "env/scenario.h"
 
@@ -68,14 +70,9 @@ class WindowDataset {
                      const AugmentConfig& augment = {}) const;
 
  private:
-  struct Segment {
-    int polyline = 0;
-    std::vector<Vec2> points_m;  // scene frame
-    std::vector<Vec2> dir;       // unit direction to the next polyline point
-  };
   struct SceneData {
     Scenario scenario;
-    std::vector<Segment> segments;
+    std::vector<MapSegment> segments;  // split_map of the road graph, once per scene
   };
   void fill_window(const SceneData& s, int t0, std::mt19937_64* rng, const AugmentConfig& aug,
                    float* states, float* valid, float* attr, float* points, float* pmask) const;
@@ -84,8 +81,5 @@ class WindowDataset {
   std::vector<SceneData> scenes_;
   std::vector<WindowRef> windows_;
 };
-
-// Index of the light class of a signal state in the map point features, or -1.
-int light_class(SignalState state);
 
 }  // namespace imapsim::imap

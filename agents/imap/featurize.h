@@ -1,0 +1,62 @@
+#pragma once
+// Featurisation of one IMAP policy window, shared by training (WindowDataset) and the
+// closed-loop controller (ImapController), so that in simulation the policy sees its inputs
+// built by exactly the code it was trained on. The layouts are those of SceneTensors
+// (rollout.h, dataset.h):
+//   agent state [x_m, y_m, cos, sin, speed_mps] in the window frame; speed = |logged velocity|
+//   attributes  [length_m, width_m, type one-hot]
+//   map point   [x_m, y_m, ux, uy, light one-hot (stop, caution, go, unknown), road type one-hot]
+// A window frame puts its centre agent at the origin facing +x (Se2::to_frame_of); agents are
+// the centre first, then the nearest others; map segments are pieces of at most P points of the
+// road polylines, nearest to the centre first.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "env/dynamics.h"
+#include "env/scenario.h"
+
+namespace imapsim::imap {
+
+// A piece of at most points_per_segment points of one polyline (consecutive pieces share one
+// point, so no piece of the line is lost), with the unit direction to the next polyline point
+// at each point (the last point of a polyline repeats the previous direction).
+struct MapSegment {
+  int polyline = 0;            // index in RoadGraph::polylines()
+  std::vector<Vec2> points_m;  // scene frame
+  std::vector<Vec2> dir;
+};
+
+// Cuts every polyline of `graph` into segments (done once per scene).
+std::vector<MapSegment> split_map(const RoadGraph& graph, int points_per_segment);
+
+// The agents i != centre with present[i] != 0 within radius_m of positions[centre], nearest
+// first (ties by index). positions and present have one entry per track; positions of absent
+// agents are not read.
+std::vector<int> nearest_others(std::span<const Vec2> positions, std::span<const std::uint8_t> present,
+                                int centre, double radius_m);
+
+// Writes track `tr`'s logged state at step t (which must be valid) in `frame` to out[0..5).
+// The heading is rotated as an angle (cos(h + yaw)), as the training windows always did.
+void put_logged_state(const Track& tr, int t, const Se2& frame, float* out);
+// Writes a simulated state (scene frame) in `frame` to out[0..5); (cos, sin) is rotated as a
+// vector, so it stays exactly the unit vector the engine integrates.
+void put_state(const AgentState& s, const Se2& frame, float* out);
+// Writes [length, width, type one-hot] to out[0..kAgentAttrDim); out must be zero-filled.
+void put_attributes(const Track& tr, float* out);
+
+// Indices into `segments` of those with a point within radius_m of centre_m (scene frame),
+// nearest first (ties by index), at most max_segments.
+std::vector<int> nearest_segments(std::span<const MapSegment> segments, Vec2 centre_m, double radius_m,
+                                  int max_segments);
+
+// Writes the chosen segments' point features (in `frame`, traffic lights as recorded at
+// light_step) to points [L, P, kMapPointDim] and pmask [L, P]: row li is segments[chosen[li]].
+// Both buffers must be zero-filled and hold at least chosen.size() rows of P points.
+void put_map(const Scenario& sc, std::span<const MapSegment> segments, std::span<const int> chosen,
+             const Se2& frame, int light_step, int points_per_segment, float* points, float* pmask);
+
+// Index of the light class of a signal state in the map point features, or -1.
+int light_class(SignalState state);
+
+}  // namespace imapsim::imap
