@@ -20,3 +20,11 @@ if(TARGET imapsim_io)
   target_link_libraries(imapsim_imap PRIVATE imapsim_io)
   target_compile_definitions(imapsim_imap PRIVATE IMAPSIM_IMAP_HAVE_IO=1)
 endif()
+
+# The `imap` controller (imap_controller.cc): the policy in closed loop in the Env, registered with
+# the controller registry. Part of this library so that everything linking the policy (the app,
+# benchmarks, tests) can register it without another target.
+if(TARGET imapsim_env AND TARGET imapsim_agents)
+  target_sources(imapsim_imap PRIVATE imap_controller.cc)
+  target_link_libraries(imapsim_imap PUBLIC imapsim_agents imapsim_env)
+endif()

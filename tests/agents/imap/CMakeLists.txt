@@ -7,3 +7,4 @@ imapsim_test(imap_data_test
 imapsim_test(imap_trainer_test
   SOURCES trainer_test.cc model_io_test.cc
   DEPS imapsim_imap)
+imapsim_test(imap_controller_test SOURCES imap_controller_test.cc DEPS imapsim_imap imapsim_io)
