@@ -69,7 +69,10 @@ std::string format_report(const PredictionReport& r, const SceneBootstrap& boot)
     out << "Agents scored: ego " << column_mean(s, kEgo).count << ", others " << column_mean(s, kOthers).count
         << ", others moving > 1 m/s " << column_mean(s, kMoving).count << "\n";
   }
-  out << "Others columns: mean [95% bootstrap interval over scenes, " << r.bootstrap_resamples << " resamples]\n\n";
+  out << "Others columns: mean [95% bootstrap interval over scenes, " << r.bootstrap_resamples << " resamples]\n";
+  if (r.scenes < 10)
+    out << "Only " << r.scenes << " scene(s): intervals over scenes say little (none at all for one scene).\n";
+  out << "\n";
   const std::size_t w0 = 16, w1 = 8, w2 = 19;
   out << pad("model", w0) << lpad("ADE^e", w1) << lpad("FDE^e", w1) << "  " << pad("ADE^-e", w2) << pad("FDE^-e", w2)
       << pad("ADE^-e(>1m/s)", w2) << pad("FDE^-e(>1m/s)", w2) << "\n";
