@@ -26,7 +26,8 @@
 //   - one attention layer (4 heads) over encoder outputs, with a residual and LayerNorm;
 //     Mercat stack attention on the encodings the same way before an LSTM decoder.
 //   - displacements in the agent's own frame: the decoder then does not have to learn every
-//     rotation of the window frame (cheap and helps a short training run).
+//     rotation of the window frame (cheap and helps a short training run). The history itself
+//     stays in the window frame (as the IMAP policy's inputs).
 //   - the plan encoding is an MLP over the whole ego future, added to every agent's context
 //     before the attention (the paper says only "similar to Trajectron++"); the ego's own rows
 //     get no loss. predict_positions returns the given plan for the ego (where valid), since
