@@ -79,7 +79,8 @@ Handler register_train(CLI::App& sub) {
     // Checked before reading any data, so a refusal is immediate.
     if (!c.resume && !c.force && std::filesystem::exists(c.out))
       IMAPSIM_FAIL(c.out.string(), ": model file already exists; pass --force to overwrite it or --resume to continue");
-    nlohmann::json record = {{"data", o->data}, {"val", o->val}, {"model", o->model},
+    // "val_data", not "val": the trainer writes the best epoch's validation metrics as "val".
+    nlohmann::json record = {{"data", o->data}, {"val_data", o->val}, {"model", o->model},
                              {"variant", is_sampp ? o->model : o->variant}, {"epochs", o->epochs},
                              {"batch_size", o->batch_size}, {"lr", o->lr}, {"threads", o->threads},
                              {"augment", !o->no_augment}};
