@@ -1,0 +1,9 @@
+# Tests of planners/ (built only with agents/imap, like the library).
+if(TARGET imapsim_planners)
+  imapsim_test(planners_core_test
+    SOURCES cem_test.cc tensor_geometry_test.cc reward_test.cc road_tensors_test.cc
+    DEPS imapsim_planners)
+  imapsim_test(planners_mpc_test
+    SOURCES predictor_test.cc mpc_test.cc
+    DEPS imapsim_planners)
+endif()
