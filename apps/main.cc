@@ -1,13 +1,22 @@
 // The `imapsim` command line: one subcommand per apps/cmd_*.cc file.
+#include <malloc.h>
+
 #include <iostream>
 #include <map>
 #include <string>
 
+#include "agents/imap/imap_controller.h"
 #include "apps/commands.h"
 #include "env/core/error.h"
 
 int main(int argc, char** argv) {
   using namespace imapsim::apps;
+  // LibTorch allocates and frees megabytes of tensors per policy step. With glibc's defaults
+  // the freed memory goes back to the kernel and is faulted in again on the next step: training
+  // spent 35% of its time in the kernel (20 M page faults per epoch). Keep it in the heap.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  imapsim::imap::register_imap_controller();  // the `imap` controller for scenario YAMLs
   CLI::App app{"imapsim: multi-agent driving simulator for interactive prediction and planning"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "imapsim 0.1.0");
