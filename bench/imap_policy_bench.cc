@@ -1,16 +1,42 @@
-// IMAP policy throughput: one batched policy step (InterGNN + IntentAttention + MapAttention +
-// GRU + head) for 128 scenes x 8 agents, map encoded beforehand (once per scene, as in ILF-MPC),
-// and the 30-step rollout of 128 candidates. Target (issue): the step under 5 ms on 2 cores.
+// IMAP policy throughput in inference mode (c10::InferenceMode): one batched policy step
+// (InterGNN + IntentAttention + MapAttention + GRU + head) for 1, 128 and 1024 scenes x 8 agents
+// with the map encoded beforehand (once per scene, as in ILF-MPC), for each variant, by the
+// model (ImapNet::step, "ref") and by the inference-only implementation of imap_policy_fast.h
+// ("fast", same weights); plus map encoding and the 30-step rollout of 128 candidates.
+// Counters: agent_steps/s (scenes x agents per step, per second); the time column is the
+// latency of one batched step. Target (issue): 128 x 8 map step under 5 ms on 2 cores.
+//
+// Before timing, main() checks that the fast step equals the model's step to 1e-5 (mu and
+// hidden) for every variant and batch, and exits non-zero when it does not.
+//
+// Threads: the label says the torch intra-op thread count (torch::set_num_threads); the fast
+// step splits its scenes over those threads. Debian's libtorch 1.13 runs its GEMMs in OpenBLAS
+// (pthread build), whose own pool is sized by OPENBLAS_NUM_THREADS when the library loads
+// (printed at start). Run with OPENBLAS_NUM_THREADS=1: with both pools at 2 threads on 2 cores
+// they oversubscribe the cores and every 2-thread case gets slower, the model's as well.
+//
+// IMAPSIM_BENCH_PROFILE=DIR: no timing; writes LibTorch profiler traces of the map 128 x 8 step
+// (model and fast) to DIR and prints the fast step's time per stage.
 #include <benchmark/benchmark.h>
 
+#include <malloc.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include "agents/imap/imap_model.h"
 #include "agents/imap/rollout.h"
+#include "bench/imap_policy_fast.h"
 
 namespace {
 
 using namespace imapsim::imap;
+
+constexpr long kAgents = 8, kPolylines = 64, kPoints = 20;
 
 struct Fixture {
   ImapNet net{nullptr};
@@ -19,7 +45,7 @@ struct Fixture {
   HistoryEncoding enc;
 };
 
-Fixture make(Variant v, long scenes, long agents, long polylines, long points) {
+Fixture make(Variant v, long scenes, long agents = kAgents, long polylines = kPolylines, long points = kPoints) {
   torch::manual_seed(0);
   ImapConfig c;
   c.variant = v;
@@ -27,34 +53,57 @@ Fixture make(Variant v, long scenes, long agents, long polylines, long points) {
   f.net = ImapNet(c);
   f.net->eval();
   f.states = torch::randn({scenes, agents, 5}) * 10.0;
+  auto h = torch::rand({scenes, agents}) * 6.28;
+  f.states.select(-1, 2).copy_(torch::cos(h)), f.states.select(-1, 3).copy_(torch::sin(h));
   f.attr = torch::zeros({scenes, agents, kAgentAttrDim});
+  f.attr.select(-1, 0).fill_(4.5), f.attr.select(-1, 1).fill_(2.0), f.attr.select(-1, 2).fill_(1.0);
   f.mask = torch::ones({scenes, agents});
   f.hidden = torch::randn({scenes, agents, c.hidden});
   torch::NoGradGuard g;
-  f.map = f.net->encode_map(torch::randn({scenes, polylines, points, kMapPointDim}),
+  f.map = f.net->encode_map(torch::randn({scenes, polylines, points, kMapPointDim}) * 10.0,
                             torch::ones({scenes, polylines, points}));
   f.enc.hidden = f.hidden, f.enc.mu = torch::zeros({scenes, agents, 2}), f.enc.state0 = f.states;
   f.enc.mask = f.mask, f.enc.attr = f.attr, f.enc.map = f.map;
   return f;
 }
 
+// The fixtures are large (1024 scenes of 64 x 20 map points): one per (variant, batch).
+Fixture& fixture(Variant v, long scenes) {
+  static std::map<std::pair<int, long>, Fixture> all;
+  auto key = std::make_pair(static_cast<int>(v), scenes);
+  auto it = all.find(key);
+  if (it == all.end()) it = all.emplace(key, make(v, scenes)).first;
+  return it->second;
+}
+
+// Args: variant, scenes, threads, fast (0/1).
 void BM_ImapPolicyStep(benchmark::State& state) {
-  torch::set_num_threads(static_cast<int>(state.range(1)));
   const auto v = static_cast<Variant>(state.range(0));
-  auto f = make(v, 128, 8, 64, 20);
+  const long scenes = state.range(1);
+  const int threads = static_cast<int>(state.range(2));
+  const bool fast = state.range(3) != 0;
+  torch::set_num_threads(threads);
+  auto& f = fixture(v, scenes);
   c10::InferenceMode guard;
+  bench::FastImapStep fast_step(f.net);
   for (auto _ : state) {
-    auto out = f.net->step(f.states, f.attr, f.mask, f.hidden, f.map);
+    auto out = fast ? fast_step.step(f.states, f.attr, f.mask, f.hidden, f.map)
+                    : f.net->step(f.states, f.attr, f.mask, f.hidden, f.map);
     benchmark::DoNotOptimize(out.mu.data_ptr<float>());
   }
-  state.SetLabel(std::string(to_string(v)) + " 128x8, threads " + std::to_string(state.range(1)));
+  state.counters["agent_steps/s"] =
+      benchmark::Counter(static_cast<double>(scenes * kAgents), benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(std::string(to_string(v)) + " " + std::to_string(scenes) + "x" + std::to_string(kAgents) +
+                 (fast ? " fast" : " ref") + ", threads " + std::to_string(threads));
 }
-BENCHMARK(BM_ImapPolicyStep)
-    ->Args({static_cast<int>(Variant::kMap), 1})
-    ->Args({static_cast<int>(Variant::kMap), 2})
-    ->Args({static_cast<int>(Variant::kInteract), 1})
-    ->Args({static_cast<int>(Variant::kNoInteract), 1})
-    ->Unit(benchmark::kMillisecond);
+
+void step_args(benchmark::internal::Benchmark* b) {
+  for (Variant v : {Variant::kMap, Variant::kInteract, Variant::kNoInteract})
+    for (long scenes : {1L, 128L, 1024L})
+      for (int threads : {1, 2})
+        for (int fast : {0, 1}) b->Args({static_cast<int>(v), scenes, threads, fast});
+}
+BENCHMARK(BM_ImapPolicyStep)->Apply(step_args)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 
 void BM_ImapMapEncoding(benchmark::State& state) {
   torch::set_num_threads(1);
@@ -66,25 +115,96 @@ void BM_ImapMapEncoding(benchmark::State& state) {
     auto m = f.net->encode_map(pts, pm);
     benchmark::DoNotOptimize(m.embedding.data_ptr<float>());
   }
+  state.SetLabel("1 scene, 96 x 20 points, threads 1");
 }
 BENCHMARK(BM_ImapMapEncoding)->Unit(benchmark::kMillisecond);
 
 void BM_ImapRollout30(benchmark::State& state) {
-  torch::set_num_threads(1);
-  auto f = make(Variant::kMap, 128, 8, 64, 20);
+  torch::set_num_threads(static_cast<int>(state.range(0)));
+  auto& f = fixture(Variant::kMap, 128);
   RolloutOptions o;
   o.horizon = 30;
-  o.forced_mask = torch::zeros({128, 8});
+  o.forced_mask = torch::zeros({128, kAgents});
   o.forced_mask.select(1, 0).fill_(1.0);  // the ego candidates are teacher-forced
-  o.forced_states = torch::randn({128, 8, 30, 5});
+  o.forced_states = torch::randn({128, kAgents, 30, 5});
   c10::InferenceMode guard;
   for (auto _ : state) {
     auto r = rollout(f.net, f.enc, o);
     benchmark::DoNotOptimize(r.states.data_ptr<float>());
   }
+  state.counters["agent_steps/s"] =
+      benchmark::Counter(128.0 * kAgents * 30, benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel("map 128x8 x 30 steps (ref), threads " + std::to_string(state.range(0)));
 }
-BENCHMARK(BM_ImapRollout30)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ImapRollout30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The fast step must be the model's step: checked on every variant and batch before timing.
+bool fast_step_matches() {
+  torch::set_num_threads(1);
+  bool ok = true;
+  for (Variant v : {Variant::kMap, Variant::kInteract, Variant::kNoInteract})
+    for (long scenes : {1L, 128L, 1024L}) {
+      auto& f = fixture(v, scenes);
+      c10::InferenceMode guard;
+      // Some agents masked, so the masking paths are compared too.
+      auto mask = f.mask.clone();
+      mask.select(1, kAgents - 1).zero_();
+      const auto ref = f.net->step(f.states, f.attr, mask, f.hidden, f.map);
+      const auto got = bench::FastImapStep(f.net).step(f.states, f.attr, mask, f.hidden, f.map);
+      const double dmu = (ref.mu - got.mu).abs().max().item<double>();
+      const double dh = (ref.hidden - got.hidden).abs().max().item<double>();
+      std::printf("fast step vs model: %-11s %4ld x %ld: max |d mu| %.2e, max |d hidden| %.2e\n",
+                  std::string(to_string(v)).c_str(), scenes, kAgents, dmu, dh);
+      if (!(dmu <= 1e-5 && dh <= 1e-5)) ok = false;
+    }
+  return ok;
+}
+
+// IMAPSIM_BENCH_PROFILE=DIR: instead of timing, writes a chrome trace (legacy LibTorch profiler)
+// of 20 map 128 x 8 steps, model and fast, to DIR/step_{ref,fast}.json, to see where time goes.
+int profile(const std::string& dir) {
+  torch::set_num_threads(1);
+  auto& f = fixture(Variant::kMap, 128);
+  c10::InferenceMode guard;
+  bench::FastImapStep fast(f.net);
+  for (const bool use_fast : {false, true}) {
+    for (int k = 0; k < 5; ++k) (use_fast ? fast.step(f.states, f.attr, f.mask, f.hidden, f.map)
+                                          : f.net->step(f.states, f.attr, f.mask, f.hidden, f.map));
+    {
+      torch::autograd::profiler::RecordProfile rec(dir + (use_fast ? "/step_fast.json" : "/step_ref.json"));
+      for (int k = 0; k < 20; ++k) (use_fast ? fast.step(f.states, f.attr, f.mask, f.hidden, f.map)
+                                             : f.net->step(f.states, f.attr, f.mask, f.hidden, f.map));
+    }
+  }
+  // The fast step's stages, unprofiled, one thread.
+  bench::stage_times = {};
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < 50; ++k) fast.step(f.states, f.attr, f.mask, f.hidden, f.map);
+  const double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 50;
+  std::printf("fast step map 128x8, 1 thread: %.3f ms per step\n", total);
+  for (int s = 0; s < 8; ++s)
+    std::printf("  %-18s %.3f ms\n", bench::StageTimes::kNames[s], bench::stage_times.ms[s] / 50);
+  return 0;
+}
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // As apps/main.cc: keep LibTorch's freed megabytes in the heap instead of returning them to
+  // the kernel and faulting them in again on the next step (the model's step allocates its
+  // [B, A, A, 32] temporaries afresh on every call).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  if (const char* dir = std::getenv("IMAPSIM_BENCH_PROFILE"); dir && *dir) return profile(dir);
+  const char* ob = std::getenv("OPENBLAS_NUM_THREADS");
+  std::printf("OPENBLAS_NUM_THREADS=%s, torch %s\n", ob ? ob : "(unset)", TORCH_VERSION);
+  if (!fast_step_matches()) {
+    std::fprintf(stderr, "imap_policy_bench: the fast step differs from ImapNet::step by more than 1e-5\n");
+    return 1;
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
