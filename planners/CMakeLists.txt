@@ -7,7 +7,7 @@ if(NOT TARGET imapsim_imap)
 endif()
 
 imapsim_library(imapsim_planners
-  SOURCES cem.cc tensor_geometry.cc reward.cc ego_rollout.cc road_tensors.cc
+  SOURCES cem.cc tensor_geometry.cc edge_field.cc reward.cc ego_rollout.cc road_tensors.cc
           imap_predictor.cc constant_velocity_predictor.cc log_replay_predictor.cc
           planner.cc ilf_mpc.cc ibr_mpc.cc
   PUBLIC_DEPS imapsim_imap imapsim_env_core)

@@ -65,9 +65,14 @@ RewardTerms evaluate_reward(const RewardWeights& w, const RewardContext& ctx, co
     r.collision = zero;
   }
 
-  if (w.offroad != 0.0 && ctx.road_edges.defined() && ctx.road_edges.size(0) > 0) {
-    const auto d = point_segment_distances(ego_c, ctx.road_edges.to(opts));  // [M, H, n, S]
-    const auto depth = torch::relu(ego_r - std::get<0>(d.flatten(-2).min(-1)));  // [M, H]
+  const bool field = !ctx.road_edge_field.empty();
+  if (w.offroad != 0.0 && (field || (ctx.road_edges.defined() && ctx.road_edges.size(0) > 0))) {
+    if (field)
+      IMAPSIM_CHECK(ctx.road_edge_field.config().cap_m >= ego_r.item<double>(), "edge field cap ",
+                    ctx.road_edge_field.config().cap_m, " m below the ego's cover radius ", ego_r.item<double>(), " m");
+    const auto d = field ? ctx.road_edge_field.distance(ego_c)                            // [M, H, n]
+                         : point_segments_min_distance(ego_c, ctx.road_edges.to(opts));
+    const auto depth = torch::relu(ego_r - std::get<0>(d.min(-1)));  // [M, H]
     r.offroad = -w.offroad * depth.sum(1);
   } else {
     r.offroad = zero;

@@ -6,7 +6,7 @@
 //   action       -sum_k (w_accel alpha_k^2 + w_yaw r_k^2)                      (paper: -||a||^2)
 //   lane         -w * sum_k dist(p_e,k, reference polyline)                    (orthogonal distance)
 //   collision    -w * sum_k sum_i overlap(ego, i)                              (circle-cover depth)
-//   offroad      -w * sum_k max_c relu(r - dist(circle c, road edges))          (ego only)
+//   offroad      -w * sum_k max_c relu(r - dist(circle c, road edges))         (ego only)
 //   speed        -w * sum_k (v_e,k - v*)^2                                     (not in the paper)
 //   adversarial  -w * sum_k v_target,k                                         (paper's -v^a term)
 // Every term is returned separately (already weighted and signed) so that a planner's
@@ -24,6 +24,8 @@
 #include <optional>
 
 #include <torch/torch.h>
+
+#include "planners/edge_field.h"
 
 namespace imapsim::planners {
 
@@ -49,8 +51,10 @@ struct RewardContext {
   std::optional<double> target_heading_rad;
   // Agent (index on the A axis) whose speed the adversarial term lowers; -1: none.
   int adversarial_target = -1;
-  // Road-edge segments [S, 4] near the ego; undefined or empty: no offroad term. Pass only the
-  // segments the ego can reach (road_tensors.h) -- the cost is M x H x 3 x S.
+  // Road edges for the offroad term, either as a distance field (edge_field.h: one lookup per
+  // point, the choice for real maps) or as segments [S, 4] (exact; the cost is M x H x 3 x S
+  // pairs, fine for a few segments). The field wins when both are given; neither: no term.
+  EdgeField road_edge_field;
   torch::Tensor road_edges;
 };
 

@@ -1,6 +1,7 @@
 #include "planners/road_tensors.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "env/core/error.h"
@@ -46,6 +47,13 @@ torch::Tensor road_edge_segments(const RoadGraph& graph, Vec2 centre, double rad
   }
   const long s = static_cast<long>(flat.size() / 4);
   return torch::tensor(flat, torch::kFloat64).reshape({s, 4}).to(dtype);
+}
+
+EdgeField road_edge_field(const RoadGraph& graph, Vec2 centre, const Se2& frame, const EdgeFieldConfig& config) {
+  // Every segment that can reach a cell of the grid: within the grid's half diagonal + cap.
+  const double reach = config.half_extent_m * std::sqrt(2.0) + config.cap_m;
+  const Vec2 c = frame.apply(centre);
+  return EdgeField(road_edge_segments(graph, centre, reach, frame, torch::kFloat64), c.x, c.y, config);
 }
 
 }  // namespace imapsim::planners

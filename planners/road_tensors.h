@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "env/road_graph.h"
+#include "planners/edge_field.h"
 
 namespace imapsim::planners {
 
@@ -23,5 +24,9 @@ torch::Tensor nearest_lane_tensor(const RoadGraph& graph, Vec2 world_point, cons
 // distance the ego can cover in the horizon keeps the offroad term's cost at M x H x 3 x S.
 torch::Tensor road_edge_segments(const RoadGraph& graph, Vec2 world_centre, double radius_m, const Se2& frame,
                                  torch::Dtype dtype = torch::kFloat32);
+
+// The road edges around `world_centre` (usually the ego's position) as a distance field in the
+// planning frame, covering centre +- config.half_extent_m.
+EdgeField road_edge_field(const RoadGraph& graph, Vec2 world_centre, const Se2& frame, const EdgeFieldConfig& config = {});
 
 }  // namespace imapsim::planners

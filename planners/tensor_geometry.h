@@ -9,6 +9,8 @@ namespace imapsim::planners {
 // Distances from points [..., 2] to segments [S, 4] = (x0, y0, x1, y1) -> [..., S].
 // A zero-length segment is a point.
 torch::Tensor point_segment_distances(const torch::Tensor& points, const torch::Tensor& segments);
+// The minimum over the segments: [..., 2] x [S, 4] -> [...] (S >= 1).
+torch::Tensor point_segments_min_distance(const torch::Tensor& points, const torch::Tensor& segments);
 
 // Distances from points [..., 2] to a polyline [P, 2] (P >= 1) -> [...]: the minimum over its
 // segments (a single point when P == 1).
