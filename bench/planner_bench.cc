@@ -7,7 +7,8 @@
 //
 // The network is untrained (random weights, fixed seed): the cost of a forward pass does not
 // depend on the weights. The scene is synthetic: 8 agents with 11 history steps and 96 map
-// segments of 20 points (the dataset's defaults), all valid.
+// segments of 20 points (the dataset's defaults), all valid; road edges every 0.5 m as an edge
+// distance field (so every reward term of reward.h is on except the adversarial one).
 #include <benchmark/benchmark.h>
 
 #include <torch/torch.h>
@@ -62,6 +63,11 @@ PlanningProblem synthetic_problem(long agents) {
   pr.scene.ego_index = 0;
   pr.reward.reference = torch::tensor({{-50.0f, 3.5f}, {150.0f, 3.5f}});
   pr.reward.target_heading_rad = 0.0;
+  // Road edges of the 3-lane road sampled every 0.5 m as in WOMD, as a distance field.
+  std::vector<double> edges;
+  for (double x = -150.0; x < 150.0; x += 0.5)
+    for (double y : {-5.25, 5.25}) edges.insert(edges.end(), {x, y, x + 0.5, y});
+  pr.reward.road_edge_field = EdgeField(torch::tensor(edges, torch::kFloat64).reshape({-1, 4}), 0.0, 0.0);
   return pr;
 }
 
