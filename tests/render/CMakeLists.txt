@@ -5,3 +5,6 @@ imapsim_test(render_test
 imapsim_test(render_io_test
   SOURCES png_io_test.cc mp4_writer_test.cc output_path_test.cc lsan_suppressions.cc
   DEPS imapsim_render)
+imapsim_test(render_chart_test
+  SOURCES line_chart_test.cc
+  DEPS imapsim_render)
