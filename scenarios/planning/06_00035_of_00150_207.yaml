@@ -28,7 +28,17 @@ agents:
       reference: route
       target_heading: reference
       target_speed_mps: 6.4
-      reward: {proximity: 1.0, heading: 1.0, accel: 0.05, yaw_rate: 0.5, lane: 0.5, collision: 100, offroad: 10, speed: 0.02, adversarial_speed: 0.0, min_distance_m: 1.0}
+      # planner reward weights (planners/reward.h), as flat reward.<term> keys
+      reward.proximity: 1.0
+      reward.heading: 1.0
+      reward.accel: 0.05
+      reward.yaw_rate: 0.5
+      reward.lane: 0.5
+      reward.collision: 100
+      reward.offroad: 10
+      reward.speed: 0.02
+      reward.adversarial_speed: 0.0
+      reward.min_distance_m: 1.0
   others: {controller: imap, params: {model: models/imap_map.pt}, radius_m: 50, types: [vehicle]}
   rest: log_replay
 rewards: {progress: 1.0, collision: -10.0, offroad: -5.0, action_l2: -0.01}
