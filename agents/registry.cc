@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "agents/constant_velocity.h"
+#include "agents/hard_brake.h"
 #include "agents/idm.h"
 #include "agents/log_replay.h"
 #include "env/core/error.h"
@@ -39,6 +40,7 @@ Table& table() {
     fresh->factories["idm"] = [](const ControllerParams& p) {
       return std::unique_ptr<Controller>(new IdmController(p));
     };
+    fresh->factories["hard_brake"] = make_hard_brake_controller;
     return fresh;
   }();
   return *t;

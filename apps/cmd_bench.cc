@@ -40,54 +40,6 @@ namespace imapsim::apps {
 
 namespace {
 
-// Brakes at a constant deceleration to a stop while following the curvature of its logged path
-// (yaw rate = speed x the logged heading change per metre at the distance travelled), so that a
-// leader on a curved lane stays in its lane while it stops.
-class HardBrakeController final : public Controller {
- public:
-  explicit HardBrakeController(const ControllerParams& p) : decel_(p.get("decel_mps2", 4.0)) {
-    if (!(decel_ > 0)) IMAPSIM_FAIL("hard_brake: decel_mps2 must be > 0, got ", decel_);
-  }
-  std::string name() const override { return "hard_brake"; }
-  void reset(const WorldView& world, std::span<const int> agents, std::uint64_t) override {
-    paths_.clear();
-    const int start = world.now().step;
-    for (int i : agents) {
-      const Track& t = world.scenario.tracks[i];
-      Path p;
-      for (int k = start; k < world.scenario.num_steps && t.valid_at(k); ++k) {
-        const double s = p.s.empty() ? 0.0 : p.s.back() + (t.position_m[k] - t.position_m[k - 1]).norm();
-        p.s.push_back(s), p.heading.push_back(t.heading_rad[k]);
-      }
-      p.travelled_m = 0.0;
-      paths_[i] = std::move(p);
-    }
-  }
-  void act(const WorldView& world, std::span<const int> agents, std::span<Action> out) override {
-    for (std::size_t k = 0; k < agents.size(); ++k) {
-      Path& p = paths_.at(agents[k]);
-      const double v = world.now().agents[agents[k]].speed_mps;
-      double kappa = 0.0;
-      // The logged sample pair spanning the distance travelled (samples closer than 0.2 m apart
-      // give no usable curvature: the car was nearly stopped there).
-      const auto it = std::upper_bound(p.s.begin(), p.s.end(), p.travelled_m);
-      const std::size_t j = it == p.s.begin() ? 0 : static_cast<std::size_t>(it - p.s.begin()) - 1;
-      if (j + 1 < p.s.size() && p.s[j + 1] - p.s[j] > 0.2)
-        kappa = wrap_angle(p.heading[j + 1] - p.heading[j]) / (p.s[j + 1] - p.s[j]);
-      out[k] = Action{-decel_, v * kappa};
-      p.travelled_m += v * world.dynamics.dt_s;
-    }
-  }
-
- private:
-  struct Path {
-    std::vector<double> s, heading;
-    double travelled_m = 0.0;
-  };
-  double decel_;
-  std::map<int, Path> paths_;
-};
-
 struct Pair {
   int scene = 0;  // index in the loaded list
   int follower = 0, leader = 0;
@@ -213,10 +165,6 @@ int reactivity(const ProbeOptions& o) {
   if (!o.json.empty()) prepare_output_file(o.json, o.force);
   torch::set_num_threads(o.threads);
   imap::register_imap_controller();
-  if (!is_known_controller("hard_brake"))
-    register_controller("hard_brake", [](const ControllerParams& p) {
-      return std::unique_ptr<Controller>(new HardBrakeController(p));
-    });
   const auto types = split(o.followers);
   if (types.empty()) IMAPSIM_FAIL("--followers is empty");
   for (const auto& t : types)

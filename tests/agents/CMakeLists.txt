@@ -1,5 +1,5 @@
 imapsim_test(agents_test
-  SOURCES registry_test.cc log_replay_test.cc constant_velocity_test.cc idm_test.cc
+  SOURCES registry_test.cc log_replay_test.cc constant_velocity_test.cc idm_test.cc hard_brake_test.cc
   DEPS imapsim_agents)
 
 # Tests of the agents/ sub-libraries, built with them (see IMAPSIM_AGENTS_SUBDIRS in agents/).
