@@ -1,13 +1,15 @@
 // IMAP policy throughput in inference mode (c10::InferenceMode): one batched policy step
 // (InterGNN + IntentAttention + MapAttention + GRU + head) for 1, 128 and 1024 scenes x 8 agents
 // with the map encoded beforehand (once per scene, as in ILF-MPC), for each variant, by the
-// model (ImapNet::step, "ref") and by the inference-only implementation of imap_policy_fast.h
-// ("fast", same weights); plus map encoding and the 30-step rollout of 128 candidates.
+// model's LibTorch-op step (ImapNet::torch_step, "ref": what ImapNet::step ran at inference
+// before agents/imap/fast_step.h) and by ImapNet::step ("fast": in inference mode it runs the
+// inference-only step of fast_step.h on the same weights); plus map encoding and the 30-step
+// rollout of 128 candidates (through ImapNet::step, so on the fast path).
 // Counters: agent_steps/s (scenes x agents per step, per second); the time column is the
 // latency of one batched step. Target (issue): 128 x 8 map step under 5 ms on 2 cores.
 //
-// Before timing, main() checks that the fast step equals the model's step to 1e-5 (mu and
-// hidden) for every variant and batch, and exits non-zero when it does not.
+// Before timing, main() checks that the fast step equals the torch step to 1e-5 (mu and hidden)
+// for every variant and batch, and exits non-zero when it does not.
 //
 // Threads: the label says the torch intra-op thread count (torch::set_num_threads); the fast
 // step splits its scenes over those threads. Debian's libtorch 1.13 runs its GEMMs in OpenBLAS
@@ -16,7 +18,7 @@
 // they oversubscribe the cores and every 2-thread case gets slower, the model's as well.
 //
 // IMAPSIM_BENCH_PROFILE=DIR: no timing; writes LibTorch profiler traces of the map 128 x 8 step
-// (model and fast) to DIR and prints the fast step's time per stage.
+// (ref and fast) to DIR and prints the fast step's time per stage.
 #include <benchmark/benchmark.h>
 
 #include <malloc.h>
@@ -28,9 +30,9 @@
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
+#include "agents/imap/fast_step.h"
 #include "agents/imap/imap_model.h"
 #include "agents/imap/rollout.h"
-#include "bench/imap_policy_fast.h"
 
 namespace {
 
@@ -85,10 +87,13 @@ void BM_ImapPolicyStep(benchmark::State& state) {
   torch::set_num_threads(threads);
   auto& f = fixture(v, scenes);
   c10::InferenceMode guard;
-  bench::FastImapStep fast_step(f.net);
+  if (fast && !f.net->uses_fast_step(f.states, f.attr, f.mask, f.hidden, f.map)) {
+    state.SkipWithError("ImapNet::step does not take the fast path here");
+    return;
+  }
   for (auto _ : state) {
-    auto out = fast ? fast_step.step(f.states, f.attr, f.mask, f.hidden, f.map)
-                    : f.net->step(f.states, f.attr, f.mask, f.hidden, f.map);
+    auto out = fast ? f.net->step(f.states, f.attr, f.mask, f.hidden, f.map)
+                    : f.net->torch_step(f.states, f.attr, f.mask, f.hidden, f.map);
     benchmark::DoNotOptimize(out.mu.data_ptr<float>());
   }
   state.counters["agent_steps/s"] =
@@ -134,7 +139,7 @@ void BM_ImapRollout30(benchmark::State& state) {
   }
   state.counters["agent_steps/s"] =
       benchmark::Counter(128.0 * kAgents * 30, benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel("map 128x8 x 30 steps (ref), threads " + std::to_string(state.range(0)));
+  state.SetLabel("map 128x8 x 30 steps (ImapNet::step: fast), threads " + std::to_string(state.range(0)));
 }
 BENCHMARK(BM_ImapRollout30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
@@ -149,11 +154,17 @@ bool fast_step_matches() {
       // Some agents masked, so the masking paths are compared too.
       auto mask = f.mask.clone();
       mask.select(1, kAgents - 1).zero_();
-      const auto ref = f.net->step(f.states, f.attr, mask, f.hidden, f.map);
-      const auto got = bench::FastImapStep(f.net).step(f.states, f.attr, mask, f.hidden, f.map);
+      if (!f.net->uses_fast_step(f.states, f.attr, mask, f.hidden, f.map)) {
+        std::printf("ImapNet::step does not take the fast path for %s %ld x %ld\n",
+                    std::string(to_string(v)).c_str(), scenes, kAgents);
+        ok = false;
+        continue;
+      }
+      const auto ref = f.net->torch_step(f.states, f.attr, mask, f.hidden, f.map);
+      const auto got = f.net->step(f.states, f.attr, mask, f.hidden, f.map);
       const double dmu = (ref.mu - got.mu).abs().max().item<double>();
       const double dh = (ref.hidden - got.hidden).abs().max().item<double>();
-      std::printf("fast step vs model: %-11s %4ld x %ld: max |d mu| %.2e, max |d hidden| %.2e\n",
+      std::printf("fast step vs torch step: %-11s %4ld x %ld: max |d mu| %.2e, max |d hidden| %.2e\n",
                   std::string(to_string(v)).c_str(), scenes, kAgents, dmu, dh);
       if (!(dmu <= 1e-5 && dh <= 1e-5)) ok = false;
     }
@@ -161,29 +172,32 @@ bool fast_step_matches() {
 }
 
 // IMAPSIM_BENCH_PROFILE=DIR: instead of timing, writes a chrome trace (legacy LibTorch profiler)
-// of 20 map 128 x 8 steps, model and fast, to DIR/step_{ref,fast}.json, to see where time goes.
+// of 20 map 128 x 8 steps, torch and fast, to DIR/step_{ref,fast}.json, to see where time goes.
 int profile(const std::string& dir) {
   torch::set_num_threads(1);
   auto& f = fixture(Variant::kMap, 128);
   c10::InferenceMode guard;
-  bench::FastImapStep fast(f.net);
+  auto run = [&](bool use_fast) {
+    return use_fast ? f.net->step(f.states, f.attr, f.mask, f.hidden, f.map)
+                    : f.net->torch_step(f.states, f.attr, f.mask, f.hidden, f.map);
+  };
   for (const bool use_fast : {false, true}) {
-    for (int k = 0; k < 5; ++k) (use_fast ? fast.step(f.states, f.attr, f.mask, f.hidden, f.map)
-                                          : f.net->step(f.states, f.attr, f.mask, f.hidden, f.map));
+    for (int k = 0; k < 5; ++k) run(use_fast);
     {
       torch::autograd::profiler::RecordProfile rec(dir + (use_fast ? "/step_fast.json" : "/step_ref.json"));
-      for (int k = 0; k < 20; ++k) (use_fast ? fast.step(f.states, f.attr, f.mask, f.hidden, f.map)
-                                             : f.net->step(f.states, f.attr, f.mask, f.hidden, f.map));
+      for (int k = 0; k < 20; ++k) run(use_fast);
     }
   }
   // The fast step's stages, unprofiled, one thread.
-  bench::stage_times = {};
+  FastStepProfile stages;
+  set_fast_step_profile(&stages);
   const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < 50; ++k) fast.step(f.states, f.attr, f.mask, f.hidden, f.map);
+  for (int k = 0; k < 50; ++k) run(true);
   const double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 50;
+  set_fast_step_profile(nullptr);
   std::printf("fast step map 128x8, 1 thread: %.3f ms per step\n", total);
-  for (int s = 0; s < 8; ++s)
-    std::printf("  %-18s %.3f ms\n", bench::StageTimes::kNames[s], bench::stage_times.ms[s] / 50);
+  for (int s = 0; s < FastStepProfile::kStages; ++s)
+    std::printf("  %-18s %.3f ms\n", FastStepProfile::kNames[s], stages.ms[s] / 50);
   return 0;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "agents/imap/fast_step.h"
 #include "agents/imap/torch_unicycle.h"
 #include "env/core/error.h"
 
@@ -178,9 +179,28 @@ torch::Tensor ImapNetImpl::map_attention(const torch::Tensor& query, const MapEn
   return out * any;
 }
 
+namespace {
+bool autograd_off() { return c10::InferenceMode::is_enabled() || !torch::GradMode::is_enabled(); }
+}  // namespace
+
+bool ImapNetImpl::uses_fast_step(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& mask,
+                                 const torch::Tensor& hidden, const MapEncoding& map) const {
+  return autograd_off() && FastImapStep::supports(*this, states, attr, mask, hidden, map);
+}
+
 PolicyStep ImapNetImpl::step(const torch::Tensor& states, const torch::Tensor& attr,
                              const torch::Tensor& mask, const torch::Tensor& hidden,
                              const MapEncoding& map) {
+  // At inference the many small ops of torch_step dominate (fast_step.h says where the time
+  // goes); with autograd on, torch_step records the graph the trainer needs.
+  if (autograd_off())
+    if (auto out = FastImapStep::try_step(*this, states, attr, mask, hidden, map)) return std::move(*out);
+  return torch_step(states, attr, mask, hidden, map);
+}
+
+PolicyStep ImapNetImpl::torch_step(const torch::Tensor& states, const torch::Tensor& attr,
+                                   const torch::Tensor& mask, const torch::Tensor& hidden,
+                                   const MapEncoding& map) {
   const auto& c = config_;
   const long b = states.size(0), a = states.size(1);
   // Masked agents enter as zeros, so nothing about them (not even a -10000 filler) leaks.

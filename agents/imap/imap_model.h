@@ -74,6 +74,8 @@ struct PolicyStep {
 
 enum class ActionMode { kMean, kSample };
 
+class FastImapStep;  // agents/imap/fast_step.h
+
 class ImapNetImpl : public torch::nn::Module {
  public:
   explicit ImapNetImpl(const ImapConfig& config);
@@ -86,8 +88,18 @@ class ImapNetImpl : public torch::nn::Module {
 
   // One policy step. states [B, A, 5] (metres, m/s), attr [B, A, kAgentAttrDim],
   // mask [B, A] (1 = agent present at this step), hidden [B, A, hidden].
+  // With autograd off (torch::NoGradGuard or c10::InferenceMode) and CPU float32 inputs this
+  // runs the inference-only implementation of fast_step.h (same maths and parameters, outputs
+  // equal to ~1e-6, 1.3-2x faster); otherwise, and always with autograd on, torch_step.
   PolicyStep step(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& mask,
                   const torch::Tensor& hidden, const MapEncoding& map);
+  // The step in LibTorch ops, whatever the grad mode: what step runs for training; exposed for
+  // the tests and benchmarks that compare the two paths.
+  PolicyStep torch_step(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& mask,
+                        const torch::Tensor& hidden, const MapEncoding& map);
+  // True when step would run the fast path on these inputs in the current grad mode.
+  bool uses_fast_step(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& mask,
+                      const torch::Tensor& hidden, const MapEncoding& map) const;
 
   // Squashed Gaussian: mean mode tanh(mu) * bounds; sample mode tanh(mu + std * eps) * bounds
   // with eps from `generator` (reparametrised, so gradients flow through both).
@@ -121,6 +133,8 @@ class ImapNetImpl : public torch::nn::Module {
   torch::nn::Linear head1_{nullptr}, head2_{nullptr}, head3_{nullptr};
   torch::Tensor log_std_;
   torch::Tensor bounds_;  // [2]: max accel, max yaw rate
+  // The inference path reads the parameters above directly (no copies to keep in sync).
+  friend class FastImapStep;
 };
 TORCH_MODULE(ImapNet);
 
