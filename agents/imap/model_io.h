@@ -2,7 +2,8 @@
 // Model files: one LibTorch archive (torch::serialize) holding the module's parameters and
 // buffers plus a JSON header under the key "imapsim_header" with the format tag, variant, sizes,
 // normalisation, window layout and a free-form training record, so that a loader rebuilds the
-// right module without being told.
+// right module without being told. The archive layout, the window object and the typed field
+// reader are shared with SAMPP model files (model_file.h).
 #include <filesystem>
 #include <string>
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "agents/imap/model_file.h"
 #include "agents/imap/rollout.h"
 #include "env/core/error.h"
 #include "tests/support/test_data.h"
@@ -56,6 +57,62 @@ TEST(ModelIo, RejectsFilesThatAreNotModels) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("hidden"), std::string::npos) << e.what();
+  }
+}
+
+// The models shipped in models/ (written before the header code moved to model_file.cc) load,
+// and their steps run; the SAMPP files carry the shared layout with their own format tag.
+TEST(ModelIo, ShippedModelsStillLoad) {
+  const auto dir = imapsim::testing::source_dir() / "models";
+  for (const auto& [file, variant] : {std::pair{"imap_no_interact.pt", Variant::kNoInteract},
+                                      std::pair{"imap_interact.pt", Variant::kInteract},
+                                      std::pair{"imap_map.pt", Variant::kMap}, std::pair{"imap_map_nlls.pt", Variant::kMap}}) {
+    SCOPED_TRACE(file);
+    const auto m = load_model(dir / file);
+    EXPECT_EQ(m.config.variant, variant);
+    EXPECT_NE(m.record_json, "{}");
+    auto net = m.net;
+    torch::NoGradGuard g;
+    const long a = 3;
+    auto s = torch::zeros({1, a, 5}), attr = torch::zeros({1, a, kAgentAttrDim});
+    s.select(-1, 2).fill_(1.0), s.select(-1, 4).fill_(5.0);
+    const auto out = net->step(s, attr, torch::ones({1, a}), net->zero_hidden(1, a),
+                               net->encode_map(torch::zeros({1, 2, 3, kMapPointDim}), torch::ones({1, 2, 3})));
+    EXPECT_TRUE(torch::isfinite(out.mu).all().item<bool>());
+  }
+  for (const char* file : {"sampp.pt", "sampp_plan.pt"}) {
+    SCOPED_TRACE(file);
+    torch::serialize::InputArchive ar;
+    const ModelHeaderReader h(read_model_file(dir / file, ar, "a SAMPP"), file);
+    EXPECT_NO_THROW(h.need_format("imapsim-sampp-v1"));
+    WindowConfig w;
+    EXPECT_NO_THROW(h.window(&w));
+    // An IMAP loader refuses it, naming the format.
+    try {
+      load_model(dir / file);
+      ADD_FAILURE() << "loaded a SAMPP file as IMAP";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("imapsim-sampp-v1"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A header whose sizes disagree with the stored parameters fails at load, naming the file.
+TEST(ModelIo, HeaderSizesThatDoNotMatchTheParametersAreRejected) {
+  const auto dir = imapsim::testing::temp_dir();
+  ImapConfig c;
+  c.variant = Variant::kInteract;
+  ImapNet net(c);
+  ImapConfig wrong = c;
+  wrong.gnn_width = 16;
+  const auto path = dir / "mismatch.pt";
+  save_model_file(path, *net, header_json(wrong, WindowConfig{}, "{}"));
+  try {
+    load_model(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("mismatch.pt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("parameters do not match"), std::string::npos) << e.what();
   }
 }
 
