@@ -1,6 +1,6 @@
 #pragma once
 // Controllers chosen by name: the scenario YAML names a controller and gives it parameters;
-// make_controller builds it. The built-in controllers (log_replay, constant_velocity, idm) are
+// make_controller builds it. The built-in controllers (log_replay, constant_velocity, idm, hard_brake) are
 // always known; other libraries (agents/imap, planners) add theirs by calling
 // register_controller from an explicit setup function (no static-initialisation tricks).
 #include <functional>

@@ -75,7 +75,7 @@ int run(const RunOptions& o) {
   ProgressBar progress("episode", config.episode_steps);
   const EpisodeResult result = runner.run(seed, -1, [&](Env& e) {
     progress.update(static_cast<int>(e.history().size()) - 1);
-    if (outputs) outputs->write(e.render());
+    if (outputs) outputs->write(e.render(runner.overlays()));
   });
   progress.finish();
   if (outputs) outputs->close();

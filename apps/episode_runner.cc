@@ -1,5 +1,6 @@
 #include "apps/episode_runner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <map>
@@ -53,6 +54,7 @@ EpisodeRunner::~EpisodeRunner() = default;
 void EpisodeRunner::reset(std::uint64_t seed) {
   env_.reset(seed);
   returns_.clear();
+  last_ = StepResult{};
   const WorldView view = env_.view();
   const EnvState& now = view.now();
   for (auto& g : groups_) {
@@ -69,8 +71,10 @@ bool EpisodeRunner::step() {
   const WorldView view = env_.view();
   const EnvState& now = view.now();
   AgentMap<Action> actions;
+  AgentMap<std::map<std::string, double>> stats;
   std::vector<int> live;
   std::vector<Action> out;
+  std::map<std::string, double> group_stats;
   for (auto& g : groups_) {
     live.clear();
     for (int i : g.agents)
@@ -79,11 +83,31 @@ bool EpisodeRunner::step() {
     if (live.empty()) continue;
     out.assign(live.size(), Action{});
     g.controller->act(view, live, out);
-    for (std::size_t k = 0; k < live.size(); ++k) actions[env_.scenario().tracks[live[k]].id] = out[k];
+    group_stats.clear();
+    g.controller->stats(group_stats);
+    for (std::size_t k = 0; k < live.size(); ++k) {
+      const AgentId id = env_.scenario().tracks[live[k]].id;
+      actions[id] = out[k];
+      if (!group_stats.empty()) stats[id] = group_stats;
+    }
   }
-  const StepResult r = env_.step(actions);
-  for (const auto& [id, reward] : r.rewards) returns_[id] += reward;
+  last_ = env_.step(actions);
+  for (auto& [id, s] : stats)
+    if (auto it = last_.infos.find(id); it != last_.infos.end()) it->second.extra = std::move(s);
+  for (const auto& [id, reward] : last_.rewards) returns_[id] += reward;
   return true;
+}
+
+const Controller* EpisodeRunner::controller_of(int index) const {
+  for (const auto& g : groups_)
+    if (std::find(g.agents.begin(), g.agents.end(), index) != g.agents.end()) return g.controller.get();
+  return nullptr;
+}
+
+std::vector<TrajectoryOverlay> EpisodeRunner::overlays() const {
+  std::vector<TrajectoryOverlay> out;
+  for (const auto& g : groups_) g.controller->overlays(out);
+  return out;
 }
 
 EpisodeResult EpisodeRunner::run(std::uint64_t seed, int max_steps, const std::function<void(Env&)>& on_step) {

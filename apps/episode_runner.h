@@ -34,6 +34,13 @@ class EpisodeRunner {
 
   // Controller name driving each track (as configured).
   const std::vector<std::string>& roles() const { return roles_; }
+  // The last step's result, with each agent's controller stats in infos[id].extra (empty
+  // before the first step).
+  const StepResult& last_step() const { return last_; }
+  // The controller driving track `index` (nullptr for log-replayed tracks).
+  const Controller* controller_of(int index) const;
+  // Every controller's overlays for the current frame (to pass to Env::render).
+  std::vector<TrajectoryOverlay> overlays() const;
 
  private:
   struct Group {
@@ -44,6 +51,7 @@ class EpisodeRunner {
   std::vector<Group> groups_;
   std::vector<std::string> roles_;
   AgentMap<double> returns_;
+  StepResult last_;
 };
 
 ControllerParams to_controller_params(const ControllerSpec& spec);

@@ -328,6 +328,15 @@ RgbImage Env::render() {
   return renderer_->render(drawing());
 }
 
+RgbImage Env::render(std::span<const TrajectoryOverlay> overlays) {
+  if (closed_) IMAPSIM_FAIL("Env: render() after close()");
+  if (history_.empty()) IMAPSIM_FAIL("Env: call reset() before render()");
+  if (!renderer_) IMAPSIM_FAIL("Env: render() needs a renderer: call set_renderer() (e.g. with render/OsmesaRenderer)");
+  SceneDrawing d = drawing();
+  d.overlays.insert(d.overlays.end(), overlays.begin(), overlays.end());
+  return renderer_->render(d);
+}
+
 EpisodeMetrics Env::metrics() const {
   if (history_.empty()) IMAPSIM_FAIL("Env: metrics() before reset()");
   MetricsSelection sel;

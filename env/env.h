@@ -47,6 +47,9 @@ struct AgentInfo {
   bool offroad = false;
   std::vector<AgentId> collided_with;
   std::string end_reason;           // "", "collision", "offroad", "time_limit", "log_end"
+  // Numbers reported by whatever drives the agent (Env leaves it empty; EpisodeRunner copies
+  // a controller's Controller::stats here, e.g. a planner's "plan_time_s").
+  std::map<std::string, double> extra;
 };
 
 struct ResetResult {
@@ -120,6 +123,8 @@ class Env {
   SceneDrawing drawing() const;
   // H x W x 3 uint8 frame of the current state; Error before reset or without a renderer.
   RgbImage render();
+  // The same frame with trajectory overlays (plans, predictions, CEM samples) drawn on top.
+  RgbImage render(std::span<const TrajectoryOverlay> overlays);
 
  private:
   void setup();

@@ -96,9 +96,20 @@ ControllerSpec read_controller(const YAML::Node& node, const std::string& path, 
   if (s.has("params")) {
     const YAML::Node params = s.raw("params");
     if (!params.IsMap()) s.fail("params must be a mapping");
+    // One level of nesting is flattened with a dot ({reward: {lane: 1}} -> "reward.lane"), so
+    // a planner's reward weights read as a block in YAML and as plain keys in ControllerParams.
     for (const auto& kv : params) {
-      if (!kv.second.IsScalar()) s.fail("params." + kv.first.as<std::string>() + " must be a scalar");
-      spec.params[kv.first.as<std::string>()] = kv.second.as<std::string>();
+      const std::string key = kv.first.as<std::string>();
+      if (kv.second.IsMap()) {
+        for (const auto& inner : kv.second) {
+          const std::string sub = key + "." + inner.first.as<std::string>();
+          if (!inner.second.IsScalar()) s.fail("params." + sub + " must be a scalar");
+          spec.params[sub] = inner.second.as<std::string>();
+        }
+        continue;
+      }
+      if (!kv.second.IsScalar()) s.fail("params." + key + " must be a scalar or a mapping of scalars");
+      spec.params[key] = kv.second.as<std::string>();
     }
   }
   s.finish();
