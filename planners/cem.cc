@@ -90,6 +90,7 @@ CemIteration Cem::update(const torch::Tensor& samples, const torch::Tensor& rewa
                 "CEM samples must be [M, ", mean_.size(0), ", 2], got ", samples.sizes());
   IMAPSIM_CHECK(rewards.dim() == 1 && rewards.size(0) == samples.size(0), "CEM rewards must be [",
                 samples.size(0), "], got ", rewards.sizes());
+  last_samples_ = samples.detach();
   const long k = std::min<long>(config_.elites, samples.size(0));
   // NaN would sort arbitrarily; a candidate whose reward is undefined is never an elite.
   auto r = torch::nan_to_num(rewards.detach().to(torch::kFloat64), -std::numeric_limits<double>::infinity());

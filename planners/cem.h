@@ -90,6 +90,8 @@ class Cem {
   const CemRecord& record() const { return record_; }
   const torch::Tensor& best_sample() const { return best_sample_; }  // [H, 2]; undefined before update()
   double best_reward() const { return best_reward_; }
+  // The samples of the last update() [M, H, 2] (for drawing the search); undefined before.
+  const torch::Tensor& last_samples() const { return last_samples_; }
 
   // Clamps action sequences [..., 2] into the bounds of `dynamics`.
   static torch::Tensor clamp_to_bounds(const torch::Tensor& actions, const DynamicsConfig& dynamics);
@@ -101,6 +103,7 @@ class Cem {
   CemRecord record_;
   torch::Tensor best_sample_;
   double best_reward_ = 0.0;
+  torch::Tensor last_samples_;
 };
 
 }  // namespace imapsim::planners

@@ -60,6 +60,7 @@ PlanResult finish(const MpcConfig& c, const PlanningProblem& p, Predictor& predi
   r.record = cem.record();
   r.best_sample = cem.best_sample();
   r.best_sample_reward = cem.best_reward();
+  r.last_samples = cem.last_samples();
   r.predictor_calls = predictor.calls();
   r.predictor_rows = predictor.rows();
   return r;

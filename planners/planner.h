@@ -41,6 +41,7 @@ struct PlanResult {
   RewardTerms reward;        // of the returned plan against `prediction`, each [1]
   CemRecord record;          // one entry per CEM iteration, in order
   torch::Tensor best_sample; // [H, 2] best candidate scored during the search
+  torch::Tensor last_samples;  // [M, H, 2] the candidates of the last CEM iteration
   double best_sample_reward = 0.0;
   long predictor_calls = 0;  // predict() calls, the final one included
   long predictor_rows = 0;   // candidate rows those calls rolled out

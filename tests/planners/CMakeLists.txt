@@ -6,6 +6,10 @@ if(TARGET imapsim_planners)
   imapsim_test(planners_mpc_test
     SOURCES predictor_test.cc mpc_test.cc
     DEPS imapsim_planners)
+  # The planners as Env controllers (synthetic road and the embedded default scene).
+  imapsim_test(planners_controller_test
+    SOURCES planner_controller_test.cc
+    DEPS imapsim_planners imapsim_env)
   # Real WOMD scenes (../shared/data; the test fails when the data is missing).
   imapsim_test(planners_womd_test
     SOURCES womd_planning_test.cc

@@ -1,0 +1,104 @@
+#include "planners/reference_path.h"
+
+#include <cmath>
+#include <algorithm>
+#include <limits>
+
+#include "env/core/error.h"
+
+namespace imapsim::planners {
+
+namespace {
+
+double angle_of(Vec2 d) { return std::atan2(d.y, d.x); }
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+// Appends `p` unless it is closer than spacing to the last point.
+void push_spaced(std::vector<Vec2>& out, Vec2 p, double spacing) {
+  if (out.empty() || (p - out.back()).norm() >= spacing) out.push_back(p);
+}
+
+struct Closest {
+  int segment = 0;
+  double u = 0.0;
+  double distance = std::numeric_limits<double>::infinity();
+};
+
+Closest closest_on(std::span<const Vec2> line, Vec2 p) {
+  Closest best;
+  if (line.size() == 1) best.distance = (p - line[0]).norm();
+  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+    const Vec2 a = line[k], d = line[k + 1] - a;
+    const double l2 = d.x * d.x + d.y * d.y;
+    const double u = l2 > 0 ? std::clamp(((p.x - a.x) * d.x + (p.y - a.y) * d.y) / l2, 0.0, 1.0) : 0.0;
+    const double dist = (p - (a + u * d)).norm();
+    if (dist < best.distance) best = {static_cast<int>(k), u, dist};
+  }
+  return best;
+}
+
+}  // namespace
+
+std::vector<Vec2> lane_chain(const RoadGraph& graph, Vec2 point, const LaneChainOptions& o) {
+  const auto hit = graph.nearest(point, RoadType::kLane);
+  if (!hit) IMAPSIM_FAIL("lane reference: the road graph has no lane");
+  if (hit->distance_m > 10.0)
+    IMAPSIM_FAIL("lane reference: the nearest lane is ", hit->distance_m, " m from (", point.x, ", ", point.y,
+                 "); give a point on the target lane");
+  const auto lines = graph.polylines();
+  std::vector<Vec2> out;
+  // The first lane, from back_m behind the projection.
+  const auto& first = lines[hit->polyline].points_m;
+  double along = 0.0;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    if (k > 0) along += (first[k] - first[k - 1]).norm();
+    if (along >= hit->along_m - o.back_m) push_spaced(out, first[k], o.spacing_m);
+  }
+  double ahead = along - hit->along_m;
+  int current = hit->polyline;
+  std::vector<std::uint8_t> used(lines.size(), 0);
+  used[current] = 1;
+  while (ahead < o.length_m && out.size() >= 2) {
+    const auto& cur = lines[current].points_m;
+    const Vec2 end = cur.back();
+    const double end_heading = angle_of(cur.back() - cur[cur.size() - 2]);
+    int next = -1;
+    double best_turn = o.join_angle_rad;
+    for (const auto& h : graph.within(end, o.join_distance_m, RoadType::kLane)) {
+      const auto& cand = lines[h.polyline].points_m;
+      if (used[h.polyline] || cand.size() < 2 || (cand.front() - end).norm() > o.join_distance_m) continue;
+      const double turn = std::fabs(wrap(angle_of(cand[1] - cand[0]) - end_heading));
+      if (turn <= best_turn) best_turn = turn, next = h.polyline;
+    }
+    if (next < 0) break;
+    used[next] = 1;
+    const auto& nx = lines[next].points_m;
+    for (std::size_t k = 1; k < nx.size(); ++k) {
+      ahead += (nx[k] - nx[k - 1]).norm();
+      push_spaced(out, nx[k], o.spacing_m);
+    }
+    current = next;
+  }
+  if (out.size() < 2) IMAPSIM_FAIL("lane reference: lane ", lines[hit->polyline].id, " has fewer than two points");
+  return out;
+}
+
+std::vector<Vec2> logged_route(const Track& track, int from_step, double spacing_m) {
+  std::vector<Vec2> out;
+  for (int t = std::max(0, from_step); t < static_cast<int>(track.position_m.size()); ++t)
+    if (track.valid_at(t)) push_spaced(out, track.position_m[t], spacing_m);
+  if (out.size() < 2)
+    IMAPSIM_FAIL("route reference: track ", track.id, " has fewer than two logged positions from step ", from_step);
+  return out;
+}
+
+double heading_at(std::span<const Vec2> polyline, Vec2 p) {
+  IMAPSIM_CHECK(polyline.size() >= 2, "heading_at: a polyline needs two points");
+  const Closest c = closest_on(polyline, p);
+  return angle_of(polyline[c.segment + 1] - polyline[c.segment]);
+}
+
+double distance_to(std::span<const Vec2> polyline, Vec2 p) { return closest_on(polyline, p).distance; }
+
+}  // namespace imapsim::planners
