@@ -149,9 +149,15 @@ Handler register_eval(CLI::App& sub) {
   pred->add_option("--seed", o->seed, "Seed of the bootstrap draws");
   pred->add_option("--threads", o->threads, "Torch threads")->check(CLI::PositiveNumber);
   pred->add_option("--max-files", o->max_files, "Read at most this many scenes (0: all)");
-  return [o, pred]() -> int {
+#if IMAPSIM_HAVE_PLANNERS
+  Handler planning = add_eval_planning(sub);
+#else
+  Handler planning = [] { return -1; };
+#endif
+  return [o, pred, planning]() -> int {
     if (pred->parsed()) return run_prediction(*o);
-    IMAPSIM_FAIL("eval: name a subcommand (prediction)");
+    if (const int rc = planning(); rc >= 0) return rc;
+    IMAPSIM_FAIL("eval: name a subcommand (prediction, planning)");
   };
 }
 

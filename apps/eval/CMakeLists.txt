@@ -6,3 +6,10 @@ if(TARGET imapsim_sampp)
   target_link_libraries(imapsim_prediction_eval PRIVATE imapsim_sampp)
   target_compile_definitions(imapsim_prediction_eval PRIVATE IMAPSIM_HAVE_SAMPP=1)
 endif()
+
+# The planner benchmark of `imapsim eval planning` (closed-loop episodes, task success).
+if(TARGET imapsim_planners)
+  imapsim_library(imapsim_planning_eval
+    SOURCES planning_eval.cc
+    PUBLIC_DEPS imapsim_planners imapsim_app_support nlohmann_json::nlohmann_json)
+endif()

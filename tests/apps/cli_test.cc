@@ -165,5 +165,50 @@ TEST(Cli, EvalPredictionRejectsUnknownRowsAndBadOverrides) {
   EXPECT_NE(data.output.find("/nonexistent/scenes"), std::string::npos) << data.output;
 }
 
+TEST(Cli, LaneChangeRunsTheIlfPlannerAndDrawsItsPlan) {
+  // The README's main job, shortened: the ILF-MPC ego among IMAP agents, with its video.
+  const fs::path json = testing::temp_dir() / "lane.json";
+  const fs::path video = testing::temp_dir() / "lane.mp4";
+  const CliResult r = imapsim("run scenarios/lane_change.yaml --steps 4 --force --quiet --size 256x256 --metrics-json '" + json.string() +
+                              "' --video '" + video.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(testing::read_file(json));
+  EXPECT_EQ(j["scenario"], "lane_change");
+  EXPECT_EQ(j["steps"], 4);
+  EXPECT_GT(j["ade_ego"].get<double>(), 0.0);  // the ego is planned, not replayed
+  EXPECT_EQ(probe_video(video).frame_count, 5);
+}
+
+TEST(Cli, EvalPlanningPrintsOneRowPerPlannerAndWorld) {
+  const fs::path json = testing::temp_dir() / "planning.json";
+  const fs::path png = testing::temp_dir() / "convergence.png";
+  const CliResult r = imapsim("eval planning scenarios/lane_change.yaml --planners cv,ibr --worlds log,idm --steps 4 "
+                              "--set samples=16 --set iterations=3 --force --json '" + json.string() +
+                              "' --convergence-png '" + png.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("plan s p50/95"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(testing::read_file(json));
+  ASSERT_EQ(j["rows"].size(), 4u);
+  EXPECT_EQ(j["rows"][0]["planner"], "cv");
+  EXPECT_EQ(j["rows"][0]["world"], "log");
+  EXPECT_EQ(j["rows"][3]["planner"], "ibr");
+  EXPECT_EQ(j["rows"][3]["world"], "idm");
+  for (const auto& row : j["rows"]) {
+    EXPECT_EQ(row["episodes"], 1);
+    EXPECT_GT(row["plan_time_median_s"].get<double>(), 0.0);
+    EXPECT_EQ(row["plans"], 2);  // replan_every 2 over 4 steps
+  }
+  ASSERT_EQ(j["episodes"].size(), 4u);
+  EXPECT_EQ(j["episodes"][0]["task"], "lane_change");
+  EXPECT_TRUE(fs::exists(png));
+  const CliResult bad = imapsim("eval planning scenarios/lane_change.yaml --planners oracle --steps 2");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.output.find("oracle"), std::string::npos) << bad.output;
+  const CliResult not_planner = imapsim("eval planning scenarios/default.yaml --steps 2");
+  EXPECT_EQ(not_planner.code, 1);
+  EXPECT_NE(not_planner.output.find("agents.ego must be a planner"), std::string::npos) << not_planner.output;
+}
+
+
 }  // namespace
 }  // namespace imapsim

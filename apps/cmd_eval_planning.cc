@@ -1,0 +1,112 @@
+// `imapsim eval planning SCENARIOS...`: the planner benchmark table (apps/eval/planning_eval.h)
+// and the convergence figure (reward per CEM iteration, ILF-MPC vs IBR-MPC).
+#include <torch/torch.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+
+#include "apps/commands.h"
+#include "apps/eval/planning_eval.h"
+#include "env/core/error.h"
+#include "render/line_chart.h"
+#include "render/output_path.h"
+
+namespace imapsim::apps {
+
+namespace {
+
+struct PlanningOptions {
+  eval::PlanningEvalConfig config;
+  std::string json, convergence_png;
+  bool force = false;
+  int threads = 1;
+  std::vector<std::string> sets;  // KEY=VALUE
+};
+
+// Mean over plans of the gap to the plan's final value, in % of |final|, per iteration: the
+// plans' rewards differ in scale from step to step, their relative convergence does not.
+std::vector<double> relative_gap_curve(const std::vector<eval::EpisodeOutcome>& outcomes, const std::string& planner) {
+  std::vector<double> sum;
+  std::vector<int> count;
+  for (const auto& o : outcomes) {
+    if (o.planner != planner || o.adversarial_control) continue;
+    for (const auto& curve : o.reward_curves) {
+      if (curve.empty() || curve.back() == 0.0) continue;
+      if (sum.size() < curve.size()) sum.resize(curve.size(), 0.0), count.resize(curve.size(), 0);
+      for (std::size_t i = 0; i < curve.size(); ++i) {
+        sum[i] += 100.0 * (curve.back() - curve[i]) / std::fabs(curve.back());
+        ++count[i];
+      }
+    }
+  }
+  for (std::size_t i = 0; i < sum.size(); ++i) sum[i] /= count[i];
+  return sum;
+}
+
+void write_convergence(const PlanningOptions& o, const std::vector<eval::EpisodeOutcome>& outcomes) {
+  LineChart chart;
+  chart.title = "CEM convergence: gap to the final plan reward";
+  chart.x_label = "iteration (ILF: CEM iteration; IBR: best-response iteration)";
+  chart.y_label = "gap to final reward (% of |final|), mean over plans";
+  const std::pair<const char*, Rgb> styles[] = {{"ilf", {214, 39, 40}}, {"ibr", {31, 119, 180}}};
+  for (const auto& [key, colour] : styles) {
+    const auto y = relative_gap_curve(outcomes, key);
+    if (y.empty()) continue;
+    ChartSeries s;
+    s.label = key == std::string("ilf") ? "ILF-MPC" : "IBR-MPC";
+    s.colour = colour;
+    for (std::size_t i = 0; i < y.size(); ++i) s.x.push_back(static_cast<double>(i + 1)), s.y.push_back(y[i]);
+    chart.series.push_back(std::move(s));
+  }
+  if (chart.series.empty()) IMAPSIM_FAIL("--convergence-png needs the ilf or ibr planner in --planners");
+  write_line_chart_png(o.convergence_png, chart, true);
+}
+
+int run_planning(PlanningOptions& o) {
+  torch::set_num_threads(o.threads);
+  for (const auto& kv : o.sets) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) IMAPSIM_FAIL("--set '", kv, "': expected KEY=VALUE, e.g. samples=32");
+    o.config.ego_params[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  if (!o.json.empty()) prepare_output_file(o.json, o.force);
+  if (!o.convergence_png.empty()) prepare_output_file(o.convergence_png, o.force);
+  const auto outcomes = eval::run_planning_episodes(o.config, [](const std::string& line) { std::cerr << line << "\n"; });
+  const auto rows = eval::summarise(o.config, outcomes);
+  std::cout << eval::format_planning_table(rows);
+  if (!o.json.empty()) {
+    std::ofstream out(o.json);
+    out << eval::planning_json(o.config, rows, outcomes).dump(2) << "\n";
+    if (!out) IMAPSIM_FAIL(o.json, ": cannot write");
+  }
+  if (!o.convergence_png.empty()) {
+    write_convergence(o, outcomes);
+    std::cout << "convergence figure: " << o.convergence_png << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::function<int()> add_eval_planning(CLI::App& eval) {
+  auto* sub = eval.add_subcommand("planning", "Planner benchmark: closed-loop episodes per planner and world");
+  auto o = std::make_shared<PlanningOptions>();
+  auto& c = o->config;
+  sub->add_option("scenarios", c.scenarios, "Scenario YAMLs whose ego is a planner (its params carry the task)")
+      ->required();
+  sub->add_option("--planners", c.planners, "Planners: ilf ibr cv log sampp_plan (default all)")->delimiter(',');
+  sub->add_option("--worlds", c.worlds, "What drives the others: imap idm log (default all)")->delimiter(',');
+  sub->add_option("--seeds", c.seeds, "Seeds per (scenario, planner, world)")->check(CLI::PositiveNumber);
+  sub->add_option("--first-seed", c.first_seed, "First episode seed");
+  sub->add_option("--steps", c.steps, "Episode length override (steps)")->check(CLI::PositiveNumber);
+  sub->add_option("--world-model", c.world_model, "IMAP model of the imap world when a YAML names none");
+  sub->add_option("--set", o->sets, "Ego planner parameter for every scenario, KEY=VALUE (e.g. replan_every=5)");
+  sub->add_option("--json", o->json, "Also write rows and episodes as JSON to this file");
+  sub->add_option("--convergence-png", o->convergence_png, "Write the reward-per-iteration figure (ILF vs IBR)");
+  sub->add_flag("--force", o->force, "Overwrite existing output files");
+  sub->add_option("--threads", o->threads, "Torch threads")->check(CLI::PositiveNumber);
+  return [o, sub]() -> int { return sub->parsed() ? run_planning(*o) : -1; };
+}
+
+}  // namespace imapsim::apps

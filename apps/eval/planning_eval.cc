@@ -1,0 +1,291 @@
+#include "apps/eval/planning_eval.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <sstream>
+
+#include "apps/episode_runner.h"
+#include "env/core/error.h"
+#include "env/env.h"
+#include "planners/planner_controller.h"
+#include "planners/reference_path.h"
+
+namespace imapsim::apps::eval {
+
+namespace {
+
+bool is_planner(const std::string& name) { return name == "ilf_mpc" || name == "ibr_mpc" || name == "mpc"; }
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return kNotApplicable;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return kNotApplicable;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+ControllerSpec world_spec(const std::string& world, const EnvConfig& env, const PlanningEvalConfig& c) {
+  ControllerSpec s;
+  if (world == "imap") {
+    s.name = "imap";
+    const auto& o = env.agents.others;
+    const auto it = o.params.find("model");
+    s.params["model"] = (o.name == "imap" && it != o.params.end()) ? it->second : c.world_model;
+  } else if (world == "idm") {
+    s.name = "idm";
+  } else if (world == "log") {
+    s.name = kLogReplay;
+  } else {
+    IMAPSIM_FAIL("--worlds: unknown world '", world, "' (imap, idm, log)");
+  }
+  return s;
+}
+
+EpisodeOutcome run_episode(const PlanningEvalConfig& c, const std::string& yaml, const std::string& planner,
+                           const std::string& world, std::uint64_t seed, bool control) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EnvConfig env = EnvConfig::from_file(yaml);
+  if (c.steps > 0) env.episode_steps = c.steps;
+  ControllerSpec& ego = env.agents.ego;
+  if (!is_planner(ego.name))
+    IMAPSIM_FAIL(yaml, ": agents.ego must be a planner (ilf_mpc, ibr_mpc or mpc) whose params carry the task; it is '",
+                 ego.name, "'");
+  const auto [name, predictor] = planner_controller(planner);
+  ego.name = name;
+  ego.params.erase("predictor");
+  if (!predictor.empty()) ego.params["predictor"] = predictor;
+  for (const auto& [key, value] : c.ego_params) ego.params[key] = value;
+  if (control) ego.params["reward.adversarial_speed"] = "0";
+  env.agents.others = world_spec(world, env, c);
+
+  EpisodeOutcome out;
+  out.scenario = env.name.empty() ? yaml : env.name;
+  out.planner = planner, out.world = world, out.seed = seed, out.adversarial_control = control;
+  planners::PlanningTask task = planners::planner_config_from(name, to_controller_params(ego)).task;
+
+  Env e(env);
+  EpisodeRunner runner(e);
+  runner.reset(seed);
+  const int ego_index = e.ego_index();
+  const AgentId ego_id = e.scenario().tracks[ego_index].id;
+  planners::resolve_reference(task, e.scenario(), ego_index, e.state().step);
+  out.task = task.reference == planners::ReferenceKind::kLane    ? "lane_change"
+             : task.reference == planners::ReferenceKind::kRoute ? "route"
+                                                                  : "none";
+  while (runner.step()) {
+    const StepResult& r = runner.last_step();
+    if (auto it = r.rewards.find(ego_id); it != r.rewards.end()) out.ego_return += it->second;
+    if (auto it = r.infos.find(ego_id); it != r.infos.end()) {
+      const auto& x = it->second.extra;
+      if (auto p = x.find("planned"); p != x.end() && p->second > 0.5) {
+        out.plan_times_s.push_back(x.at("plan_time_s"));
+        out.iterations_to_1pct.push_back(x.at("iterations_to_1pct"));
+      }
+    }
+  }
+  if (const auto* pc = dynamic_cast<const planners::PlannerController*>(runner.controller_of(ego_index)))
+    out.reward_curves = pc->reward_curves();
+
+  const EpisodeMetrics m = e.metrics();
+  const auto history = e.history();
+  out.steps = m.steps;
+  out.collided = m.ego_collided;
+  out.offroad = m.ego_offroad;
+  out.min_distance_m = m.min_distance_ego_m;
+  if (out.task == "lane_change") {
+    bool centred = false;
+    for (const EnvState& s : history) {
+      if (!s.present[ego_index]) continue;
+      const AgentState& a = s.agents[ego_index];
+      const double d = planners::distance_to(task.reference_m, a.position());
+      const double dh = std::fabs(wrap(a.heading_rad() - planners::heading_at(task.reference_m, a.position())));
+      centred |= d <= c.lane_tolerance_m && dh <= c.heading_tolerance_rad;
+    }
+    out.success = centred && !out.collided;
+  } else if (out.task == "route") {
+    out.success = !out.collided && !out.offroad &&
+                  (std::isnan(m.progress_ratio_ego) || m.progress_ratio_ego >= c.route_progress);
+  }
+  if (task.adversarial_target) {
+    const int target = e.track_index(*task.adversarial_target);  // Error naming the id when absent
+    std::vector<double> v;
+    for (std::size_t k = 1; k < history.size(); ++k)
+      if (history[k].present[target]) v.push_back(history[k].agents[target].speed_mps);
+    if (!v.empty()) out.target_mean_speed_mps = mean(v);
+  }
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+bool has_adversarial_target(const std::string& yaml) {
+  const EnvConfig env = EnvConfig::from_file(yaml);
+  return env.agents.ego.params.count("adversarial_target") > 0;
+}
+
+}  // namespace
+
+std::pair<std::string, std::string> planner_controller(const std::string& key) {
+  if (key == "ilf") return {"ilf_mpc", ""};
+  if (key == "ibr") return {"ibr_mpc", ""};
+  if (key == "cv") return {"mpc", "constant_velocity"};
+  if (key == "log") return {"mpc", "log_replay"};
+  if (key == "sampp_plan") return {"mpc", "sampp_plan"};
+  IMAPSIM_FAIL("--planners: unknown planner '", key, "' (ilf, ibr, cv, log, sampp_plan)");
+}
+
+std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
+                                                  const std::function<void(const std::string&)>& log) {
+  if (c.scenarios.empty()) IMAPSIM_FAIL("eval planning: no scenario given");
+  if (c.seeds < 1) IMAPSIM_FAIL("eval planning: --seeds must be >= 1, got ", c.seeds);
+  for (const auto& p : c.planners) planner_controller(p);  // unknown keys fail before any episode runs
+  std::vector<EpisodeOutcome> out;
+  for (const auto& yaml : c.scenarios) {
+    const bool adversarial = c.adversarial_control && has_adversarial_target(yaml);
+    for (const auto& world : c.worlds)
+      for (const auto& planner : c.planners)
+        for (int s = 0; s < c.seeds; ++s)
+          for (int control = 0; control <= (adversarial ? 1 : 0); ++control) {
+            out.push_back(run_episode(c, yaml, planner, world, c.first_seed + static_cast<std::uint64_t>(s), control));
+            if (log) {
+              const auto& o = out.back();
+              std::ostringstream line;
+              line << std::fixed << std::setprecision(2) << o.scenario << " " << planner << " world=" << world
+                   << " seed=" << o.seed << (control ? " (adversarial weight 0)" : "") << ": "
+                   << (o.success ? "success" : "no success") << (o.collided ? ", collision" : "")
+                   << (o.offroad ? ", offroad" : "") << ", min dist " << o.min_distance_m << " m, "
+                   << o.plan_times_s.size() << " plans, median " << quantile(o.plan_times_s, 0.5) << " s";
+              if (o.target_mean_speed_mps) line << ", target mean speed " << *o.target_mean_speed_mps << " m/s";
+              line << " (" << o.wall_s << " s)";
+              log(line.str());
+            }
+          }
+  }
+  return out;
+}
+
+std::vector<PlanningRow> summarise(const PlanningEvalConfig& c, const std::vector<EpisodeOutcome>& outcomes) {
+  std::vector<PlanningRow> rows;
+  for (const auto& planner : c.planners)
+    for (const auto& world : c.worlds) {
+      PlanningRow r;
+      r.planner = planner, r.world = world;
+      std::vector<double> dist, ret, times, iters, target, target_control;
+      int success = 0, collided = 0, offroad = 0;
+      for (const auto& o : outcomes) {
+        if (o.planner != planner || o.world != world) continue;
+        if (o.adversarial_control) {
+          if (o.target_mean_speed_mps) target_control.push_back(*o.target_mean_speed_mps);
+          continue;
+        }
+        ++r.episodes;
+        success += o.success, collided += o.collided, offroad += o.offroad;
+        if (!std::isnan(o.min_distance_m)) dist.push_back(o.min_distance_m);
+        ret.push_back(o.ego_return);
+        times.insert(times.end(), o.plan_times_s.begin(), o.plan_times_s.end());
+        iters.insert(iters.end(), o.iterations_to_1pct.begin(), o.iterations_to_1pct.end());
+        if (o.target_mean_speed_mps) target.push_back(*o.target_mean_speed_mps);
+      }
+      if (r.episodes == 0) continue;
+      const double n = r.episodes;
+      r.success_rate = success / n, r.collision_rate = collided / n, r.offroad_rate = offroad / n;
+      r.min_distance_median_m = quantile(dist, 0.5);
+      r.mean_return = mean(ret);
+      r.plan_time_median_s = quantile(times, 0.5);
+      r.plan_time_p95_s = quantile(times, 0.95);
+      r.iterations_to_1pct_median = quantile(iters, 0.5);
+      r.plans = static_cast<long>(times.size());
+      r.target_speed_mps = mean(target);
+      r.target_speed_control_mps = mean(target_control);
+      rows.push_back(r);
+    }
+  return rows;
+}
+
+std::string format_planning_table(const std::vector<PlanningRow>& rows) {
+  std::ostringstream s;
+  s << std::left << std::setw(11) << "planner" << std::setw(6) << "world" << std::right << std::setw(5) << "eps"
+    << std::setw(9) << "success" << std::setw(8) << "collide" << std::setw(8) << "offroad" << std::setw(10)
+    << "min d(m)" << std::setw(9) << "return" << std::setw(14) << "plan s p50/95" << std::setw(9) << "iters1%";
+  const bool adversarial = std::any_of(rows.begin(), rows.end(), [](const PlanningRow& r) {
+    return !std::isnan(r.target_speed_mps);
+  });
+  if (adversarial) s << std::setw(20) << "target v adv/ctrl";
+  s << "\n" << std::fixed;
+  for (const auto& r : rows) {
+    std::ostringstream t;
+    t << std::fixed << std::setprecision(r.plan_time_median_s < 0.1 ? 3 : 2) << r.plan_time_median_s << "/"
+      << r.plan_time_p95_s;
+    s << std::left << std::setw(11) << r.planner << std::setw(6) << r.world << std::right << std::setw(5)
+      << r.episodes << std::setprecision(2) << std::setw(9) << r.success_rate << std::setw(8) << r.collision_rate
+      << std::setw(8) << r.offroad_rate << std::setw(10) << r.min_distance_median_m << std::setprecision(1)
+      << std::setw(9) << r.mean_return << std::setw(14) << t.str() << std::setw(9) << r.iterations_to_1pct_median;
+    if (adversarial) {
+      std::ostringstream v;
+      v << std::fixed << std::setprecision(2) << r.target_speed_mps << "/" << r.target_speed_control_mps;
+      s << std::setw(20) << v.str();
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+nlohmann::json planning_json(const PlanningEvalConfig& c, const std::vector<PlanningRow>& rows,
+                             const std::vector<EpisodeOutcome>& outcomes) {
+  const auto num = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
+  nlohmann::json j;
+  j["scenarios"] = c.scenarios;
+  j["seeds"] = c.seeds;
+  j["first_seed"] = c.first_seed;
+  j["success_rule"] = {{"lane_tolerance_m", c.lane_tolerance_m},
+                       {"heading_tolerance_rad", c.heading_tolerance_rad},
+                       {"route_progress", c.route_progress}};
+  for (const auto& r : rows)
+    j["rows"].push_back({{"planner", r.planner},
+                         {"world", r.world},
+                         {"episodes", r.episodes},
+                         {"success_rate", r.success_rate},
+                         {"collision_rate", r.collision_rate},
+                         {"offroad_rate", r.offroad_rate},
+                         {"min_distance_median_m", num(r.min_distance_median_m)},
+                         {"mean_episode_reward", num(r.mean_return)},
+                         {"plan_time_median_s", num(r.plan_time_median_s)},
+                         {"plan_time_p95_s", num(r.plan_time_p95_s)},
+                         {"iterations_to_1pct_median", num(r.iterations_to_1pct_median)},
+                         {"plans", r.plans},
+                         {"target_mean_speed_mps", num(r.target_speed_mps)},
+                         {"target_mean_speed_control_mps", num(r.target_speed_control_mps)}});
+  for (const auto& o : outcomes)
+    j["episodes"].push_back({{"scenario", o.scenario},
+                             {"planner", o.planner},
+                             {"world", o.world},
+                             {"seed", o.seed},
+                             {"task", o.task},
+                             {"adversarial_control", o.adversarial_control},
+                             {"success", o.success},
+                             {"collided", o.collided},
+                             {"offroad", o.offroad},
+                             {"min_distance_m", num(o.min_distance_m)},
+                             {"episode_reward", o.ego_return},
+                             {"steps", o.steps},
+                             {"plans", o.plan_times_s.size()},
+                             {"plan_time_median_s", num(quantile(o.plan_times_s, 0.5))},
+                             {"target_mean_speed_mps", o.target_mean_speed_mps ? num(*o.target_mean_speed_mps)
+                                                                               : nlohmann::json(nullptr)},
+                             {"wall_s", o.wall_s}});
+  return j;
+}
+
+}  // namespace imapsim::apps::eval
