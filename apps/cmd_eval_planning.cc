@@ -46,9 +46,10 @@ std::vector<double> relative_gap_curve(const std::vector<eval::EpisodeOutcome>& 
 
 void write_convergence(const PlanningOptions& o, const std::vector<eval::EpisodeOutcome>& outcomes) {
   LineChart chart;
-  chart.title = "CEM convergence: gap to the final plan reward";
-  chart.x_label = "iteration (ILF: CEM iteration; IBR: best-response iteration)";
-  chart.y_label = "gap to final reward (% of |final|), mean over plans";
+  // Capitals: the project's 5x7 font has only a few lower-case glyphs.
+  chart.title = "CEM CONVERGENCE: GAP TO THE FINAL PLAN REWARD";
+  chart.x_label = "ITERATION (ILF: CEM ITERATION, IBR: BEST-RESPONSE ITERATION)";
+  chart.y_label = "GAP TO FINAL REWARD (% OF FINAL), MEAN OVER PLANS";
   const std::pair<const char*, Rgb> styles[] = {{"ilf", {214, 39, 40}}, {"ibr", {31, 119, 180}}};
   for (const auto& [key, colour] : styles) {
     const auto y = relative_gap_curve(outcomes, key);
