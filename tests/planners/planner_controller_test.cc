@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include "agents/imap/imap_controller.h"
 #include "agents/imap/model_io.h"
 #include "agents/registry.h"
@@ -287,6 +289,42 @@ TEST(PlannerController, ImapPredictionOfAFixedPlanEqualsTheImapControllerInTheEn
   EXPECT_GE(compared, 3 * kH);
   // Float torch unicycle vs the engine's double one over 3 s.
   EXPECT_LT(worst, 2e-3) << "largest position difference, m";
+}
+
+TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
+  // The lane-change scene with the shipped +Map model: an ego that brakes hard and one that
+  // accelerates must lead to different predicted trajectories of the vehicle behind it (the
+  // planners' interaction rests on this), while constant velocity predicts the same.
+  torch::set_num_threads(1);
+  c10::InferenceMode guard;
+  const auto loaded = imap::load_model_cached(imapsim::testing::source_dir() / "models/imap_map.pt");
+  EnvConfig c;
+  c.start_step = 10;
+  c.agents.others.name = kLogReplay;
+  Env env(c, demo_scene());
+  env.reset(0);
+  SceneBuildOptions o;
+  o.future_steps = 30;
+  PlanningSceneBuilder builder(env.scenario(), o);
+  const PlanningScene ps = builder.build(env.view(), env.ego_index());
+  auto plans = torch::zeros({2, 30, 2});
+  plans[0].select(1, 0).fill_(-4.0);
+  plans[1].select(1, 0).fill_(2.0);
+  const auto ego = rollout_ego(ps.ego_state0(), plans, env.config().dynamics);
+  ImapPredictor predictor(loaded->net);
+  predictor.prepare(ps, 30);
+  const auto p = predictor.predict(ego);
+  // Rows behind the ego (x < 0 in the planning frame) within 30 m.
+  double largest = 0.0;
+  for (long k = 1; k < p.states.size(1); ++k) {
+    const auto s0 = ps.scene.states[0][k][ps.current];
+    if (ps.scene.valid[0][k][ps.current].item<float>() < 0.5f || s0[0].item<float>() > 0.0f ||
+        s0[0].item<float>() < -30.0f)
+      continue;
+    largest = std::max(largest, (p.states[0][k] - p.states[1][k]).narrow(-1, 0, 2).norm(2, -1).max().item<double>());
+  }
+  std::cout << "largest reaction of a vehicle behind the ego over 3 s: " << largest << " m\n";
+  EXPECT_GT(largest, 0.01);
 }
 
 TEST(SamppPlanPredictor, DependsOnThePlanAndMasksTheEgo) {
