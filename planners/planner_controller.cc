@@ -21,7 +21,16 @@ namespace imapsim::planners {
 
 namespace {
 
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+// Positions [..., H, >=2] in the planning frame -> one point list per leading row, scene frame.
+std::vector<std::vector<Vec2>> scene_paths(const torch::Tensor& xy, const Se2& planning_frame) {
+  const Se2 to_scene = planning_frame.inverse();
+  const auto c = xy.narrow(-1, 0, 2).reshape({-1, xy.size(-2), 2}).to(torch::kFloat64).contiguous();
+  const auto acc = c.accessor<double, 3>();
+  std::vector<std::vector<Vec2>> out(static_cast<std::size_t>(c.size(0)));
+  for (long i = 0; i < c.size(0); ++i)
+    for (long k = 0; k < c.size(1); ++k) out[i].push_back(to_scene.apply({acc[i][k][0], acc[i][k][1]}));
+  return out;
+}
 
 void read_weights(const ControllerParams& p, RewardWeights& w) {
   const auto get = [&](const char* key, double& v) { v = p.get(std::string("reward.") + key, v); };
@@ -132,9 +141,10 @@ void register_planner_controllers() {
 }
 
 PlannerController::PlannerController(PlannerControllerConfig config) : config_(std::move(config)) {
-  // Fail at construction (before the episode) on a missing model.
-  if (config_.predictor == "imap") imap::load_model_cached(config_.model);
-  if (config_.predictor == "sampp_plan") sampp::load_sampp(config_.sampp_model);
+  // Loaded once, at construction (so a missing model fails before the episode).
+  if (config_.predictor == "imap") imap_model_ = imap::load_model_cached(config_.model);
+  if (config_.predictor == "sampp_plan")
+    sampp_model_ = std::make_shared<const sampp::LoadedSampp>(sampp::load_sampp(config_.sampp_model));
 }
 
 std::unique_ptr<Planner> PlannerController::make_planner(std::uint64_t seed) const {
@@ -142,9 +152,9 @@ std::unique_ptr<Planner> PlannerController::make_planner(std::uint64_t seed) con
   mpc.seed = seed;
   std::shared_ptr<Predictor> predictor;
   if (config_.predictor == "imap") {
-    predictor = std::make_shared<ImapPredictor>(imap::load_model_cached(config_.model)->net);
+    predictor = std::make_shared<ImapPredictor>(imap_model_->net);
   } else if (config_.predictor == "sampp_plan") {
-    predictor = std::make_shared<SamppPlanPredictor>(sampp::load_sampp(config_.sampp_model).net, mpc.cem.dynamics.dt_s);
+    predictor = std::make_shared<SamppPlanPredictor>(sampp_model_->net, mpc.cem.dynamics.dt_s);
   } else if (config_.predictor == "log_replay") {
     predictor = std::make_shared<LogReplayPredictor>();
   } else {
@@ -175,15 +185,14 @@ void PlannerController::reset(const WorldView& world, std::span<const int> agent
   o.agent_radius_m = config_.agent_radius_m;
   o.future_steps = std::max(config_.mpc.horizon, 30);
   if (config_.predictor == "imap") {
-    const auto& w = imap::load_model_cached(config_.model)->window;
+    const auto& w = imap_model_->window;
     o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
     o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m;
   } else if (config_.predictor == "sampp_plan") {
-    const auto loaded = sampp::load_sampp(config_.sampp_model);
-    const auto& w = loaded.window;
+    const auto& w = sampp_model_->window;
     o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
     o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m;
-    o.future_steps = std::max(config_.mpc.horizon, loaded.config.horizon);
+    o.future_steps = std::max(config_.mpc.horizon, sampp_model_->config.horizon);
   }
   builder_ = std::make_unique<PlanningSceneBuilder>(sc, o);
   resolve_reference(config_.task, sc, ego_, world.now().step);
@@ -212,7 +221,7 @@ PlanningProblem PlannerController::problem(const WorldView& world) {
     if (config_.task.heading == HeadingTarget::kReference) {
       const double ahead = std::max(10.0, std::fabs(ego.speed_mps) * config_.mpc.horizon * world.dynamics.dt_s);
       const Vec2 probe = pos + ahead * Vec2{std::cos(ego.heading_rad()), std::sin(ego.heading_rad())};
-      p.reward.target_heading_rad = wrap(heading_at(ref, probe) - ego.heading_rad());
+      p.reward.target_heading_rad = wrap_angle(heading_at(ref, probe) - ego.heading_rad());
     }
   }
   p.reward.road_edge_field = road_edge_field(world.scenario.road_graph, pos, frame);
@@ -247,14 +256,7 @@ void PlannerController::act(const WorldView& world, std::span<const int> agents,
     if (plan_.last_samples.defined() && config_.drawn_samples > 0) {
       const long m = std::min<long>(config_.drawn_samples, plan_.last_samples.size(0));
       const auto states = rollout_ego(p.scene.ego_state0(), plan_.last_samples.narrow(0, 0, m), world.dynamics);
-      const Se2 to_scene = plan_frame_.inverse();
-      const auto c = states.narrow(-1, 0, 2).to(torch::kFloat64).contiguous();
-      const auto acc = c.accessor<double, 3>();
-      for (long i = 0; i < c.size(0); ++i) {
-        std::vector<Vec2> pts;
-        for (long k = 0; k < c.size(1); ++k) pts.push_back(to_scene.apply({acc[i][k][0], acc[i][k][1]}));
-        sample_paths_.push_back(std::move(pts));
-      }
+      sample_paths_ = scene_paths(states, plan_frame_);
     }
   }
   const auto a = plan_.actions[executed_];
@@ -275,15 +277,7 @@ void PlannerController::stats(std::map<std::string, double>& out) const {
 
 void PlannerController::overlays(std::vector<TrajectoryOverlay>& out) const {
   if (!plan_.actions.defined()) return;
-  const Se2 to_scene = plan_frame_.inverse();
-  const auto points = [&](const torch::Tensor& xy) {  // [H, >=2] planning frame -> scene frame
-    const auto c = xy.to(torch::kFloat64).contiguous();
-    const auto acc = c.accessor<double, 2>();
-    std::vector<Vec2> pts;
-    pts.reserve(c.size(0));
-    for (long k = 0; k < c.size(0); ++k) pts.push_back(to_scene.apply({acc[k][0], acc[k][1]}));
-    return pts;
-  };
+  const auto points = [&](const torch::Tensor& xy) { return scene_paths(xy, plan_frame_).front(); };
   // The remaining part of the plan: what the ego is about to do.
   const long from = std::max(0, executed_ - 1);
   const long h = plan_.ego_states.size(0);

@@ -24,6 +24,8 @@
 #include <vector>
 
 #include "agents/controller.h"
+#include "agents/imap/model_io.h"
+#include "agents/sampp/sampp.h"
 #include "planners/planner.h"
 #include "planners/planning_scene_builder.h"
 
@@ -92,6 +94,8 @@ class PlannerController final : public Controller {
   PlanningProblem problem(const WorldView& world);
 
   PlannerControllerConfig config_;
+  std::shared_ptr<const imap::LoadedModel> imap_model_;     // predictor imap
+  std::shared_ptr<const sampp::LoadedSampp> sampp_model_;   // predictor sampp_plan
   std::unique_ptr<Planner> planner_;
   std::unique_ptr<PlanningSceneBuilder> builder_;
   int ego_ = -1;

@@ -14,20 +14,6 @@ PlanningSceneBuilder::PlanningSceneBuilder(const Scenario& scenario, const Scene
   segments_ = imap::split_map(scenario.road_graph, o.points_per_segment);
 }
 
-bool PlanningSceneBuilder::state_at(const WorldView& world, int i, int t, float* out) const {
-  const int start = world.history.front().step;
-  const int now = world.now().step;
-  if (t >= start && t <= now) {
-    const EnvState& st = world.history[static_cast<std::size_t>(t - start)];
-    if (!st.present[i]) return false;
-    imap::put_state(st.agents[i], frame_, out);
-    return true;
-  }
-  const Track& tr = scenario_->tracks[i];
-  if (!tr.valid_at(t)) return false;
-  imap::put_logged_state(tr, t, frame_, out);
-  return true;
-}
 
 PlanningScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
   const Scenario& sc = *scenario_;
@@ -64,7 +50,7 @@ PlanningScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
     imap::put_attributes(sc.tracks[i], s.attr.data_ptr<float>() + k * imap::kAgentAttrDim);
     for (long u = 0; u < steps; ++u) {
       const int step = t - o.history_steps + static_cast<int>(u);
-      va[k * steps + u] = state_at(world, i, step, st + (k * steps + u) * imap::kStateDim) ? 1.0f : 0.0f;
+      va[k * steps + u] = imap::put_world_state(world, i, step, frame_, st + (k * steps + u) * imap::kStateDim) ? 1.0f : 0.0f;
     }
   }
   s.map_points = torch::zeros({1, o.max_polylines, o.points_per_segment, imap::kMapPointDim});

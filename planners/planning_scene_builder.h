@@ -38,8 +38,6 @@ class PlanningSceneBuilder {
   const Se2& frame() const { return frame_; }
 
  private:
-  bool state_at(const WorldView& world, int track, int step, float* out) const;
-
   const Scenario* scenario_;
   SceneBuildOptions options_;
   std::vector<imap::MapSegment> segments_;

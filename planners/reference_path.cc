@@ -12,8 +12,6 @@ namespace {
 
 double angle_of(Vec2 d) { return std::atan2(d.y, d.x); }
 
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
-
 // Appends `p` unless it is closer than spacing to the last point.
 void push_spaced(std::vector<Vec2>& out, Vec2 p, double spacing) {
   if (out.empty() || (p - out.back()).norm() >= spacing) out.push_back(p);
@@ -68,7 +66,7 @@ std::vector<Vec2> lane_chain(const RoadGraph& graph, Vec2 point, const LaneChain
     for (const auto& h : graph.within(end, o.join_distance_m, RoadType::kLane)) {
       const auto& cand = lines[h.polyline].points_m;
       if (used[h.polyline] || cand.size() < 2 || (cand.front() - end).norm() > o.join_distance_m) continue;
-      const double turn = std::fabs(wrap(angle_of(cand[1] - cand[0]) - end_heading));
+      const double turn = std::fabs(wrap_angle(angle_of(cand[1] - cand[0]) - end_heading));
       if (turn <= best_turn) best_turn = turn, next = h.polyline;
     }
     if (next < 0) break;

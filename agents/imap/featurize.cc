@@ -83,6 +83,21 @@ void put_state(const AgentState& a, const Se2& frame, float* s) {
   s[kSpeed] = static_cast<float>(a.speed_mps);
 }
 
+bool put_world_state(const WorldView& world, int i, int t, const Se2& frame, float* out) {
+  const int start = world.history.front().step;
+  if (t >= start && t <= world.now().step) {
+    const EnvState& st = world.history[static_cast<std::size_t>(t - start)];
+    IMAPSIM_CHECK(st.step == t, "world history: state of step ", st.step, " where step ", t, " was expected");
+    if (!st.present[i]) return false;
+    put_state(st.agents[i], frame, out);
+    return true;
+  }
+  const Track& tr = world.scenario.tracks[i];
+  if (!tr.valid_at(t)) return false;
+  put_logged_state(tr, t, frame, out);
+  return true;
+}
+
 void put_attributes(const Track& tr, float* at) {
   at[0] = static_cast<float>(tr.length_m), at[1] = static_cast<float>(tr.width_m);
   at[2 + static_cast<int>(tr.type)] = 1.0f;

@@ -15,6 +15,7 @@
 
 #include "env/dynamics.h"
 #include "env/scenario.h"
+#include "env/world_view.h"
 
 namespace imapsim::imap {
 
@@ -42,6 +43,10 @@ void put_logged_state(const Track& tr, int t, const Se2& frame, float* out);
 // Writes a simulated state (scene frame) in `frame` to out[0..5); (cos, sin) is rotated as a
 // vector, so it stays exactly the unit vector the engine integrates.
 void put_state(const AgentState& s, const Se2& frame, float* out);
+// Writes track `track`'s state at log step `step` in `frame`, as the policy's consumers read the
+// world: the executed state (world.history) for the steps the episode has run, the logged state
+// before the episode's start step and after its current step. False when the agent is absent.
+bool put_world_state(const WorldView& world, int track, int step, const Se2& frame, float* out);
 // Writes [length, width, type one-hot] to out[0..kAgentAttrDim); out must be zero-filled.
 void put_attributes(const Track& tr, float* out);
 

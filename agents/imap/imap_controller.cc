@@ -112,20 +112,7 @@ void ImapController::reset(const WorldView& world, std::span<const int> agents, 
 }
 
 bool ImapController::state_at(const WorldView& world, int i, int t, float* out) const {
-  const int start = world.history.front().step;
-  if (t >= start) {
-    const std::size_t k = static_cast<std::size_t>(t - start);
-    IMAPSIM_CHECK(k < world.history.size() && world.history[k].step == t, "imap controller: no state of step ", t,
-                  " in the world history");
-    const EnvState& st = world.history[k];
-    if (!st.present[i]) return false;
-    put_state(st.agents[i], frame_, out);
-    return true;
-  }
-  const Track& tr = world.scenario.tracks[i];
-  if (!tr.valid_at(t)) return false;
-  put_logged_state(tr, t, frame_, out);
-  return true;
+  return put_world_state(world, i, t, frame_, out);
 }
 
 void ImapController::anchor(const WorldView& world, int t) {

@@ -19,8 +19,6 @@ namespace {
 
 bool is_planner(const std::string& name) { return name == "ilf_mpc" || name == "ibr_mpc" || name == "mpc"; }
 
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
-
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return kNotApplicable;
   std::sort(v.begin(), v.end());
@@ -74,14 +72,16 @@ EpisodeOutcome run_episode(const PlanningEvalConfig& c, const std::string& yaml,
   EpisodeOutcome out;
   out.scenario = env.name.empty() ? yaml : env.name;
   out.planner = planner, out.world = world, out.seed = seed, out.adversarial_control = control;
-  planners::PlanningTask task = planners::planner_config_from(name, to_controller_params(ego)).task;
 
   Env e(env);
   EpisodeRunner runner(e);
   runner.reset(seed);
   const int ego_index = e.ego_index();
   const AgentId ego_id = e.scenario().tracks[ego_index].id;
-  planners::resolve_reference(task, e.scenario(), ego_index, e.state().step);
+  const auto* ego_planner = dynamic_cast<const planners::PlannerController*>(runner.controller_of(ego_index));
+  IMAPSIM_CHECK(ego_planner != nullptr, yaml, ": the ego is not driven by a planner controller");
+  // The task as the controller resolved it at reset (its reference is the one it plans with).
+  const planners::PlanningTask task = ego_planner->config().task;
   out.task = task.reference == planners::ReferenceKind::kLane    ? "lane_change"
              : task.reference == planners::ReferenceKind::kRoute ? "route"
                                                                   : "none";
@@ -96,8 +96,7 @@ EpisodeOutcome run_episode(const PlanningEvalConfig& c, const std::string& yaml,
       }
     }
   }
-  if (const auto* pc = dynamic_cast<const planners::PlannerController*>(runner.controller_of(ego_index)))
-    out.reward_curves = pc->reward_curves();
+  out.reward_curves = ego_planner->reward_curves();
 
   const EpisodeMetrics m = e.metrics();
   const auto history = e.history();
@@ -111,7 +110,7 @@ EpisodeOutcome run_episode(const PlanningEvalConfig& c, const std::string& yaml,
       if (!s.present[ego_index]) continue;
       const AgentState& a = s.agents[ego_index];
       const double d = planners::distance_to(task.reference_m, a.position());
-      const double dh = std::fabs(wrap(a.heading_rad() - planners::heading_at(task.reference_m, a.position())));
+      const double dh = std::fabs(wrap_angle(a.heading_rad() - planners::heading_at(task.reference_m, a.position())));
       centred |= d <= c.lane_tolerance_m && dh <= c.heading_tolerance_rad;
     }
     out.success = centred && !out.collided;
