@@ -26,17 +26,21 @@ TEST(WomdData, LoadsAllTrainAndValScenes) {
   const fs::path root = testing::shared_data_dir() / "womd";
   const auto train = scenes_in(root / "train");
   const auto val = scenes_in(root / "val");
-  EXPECT_EQ(train.size(), 194u);
+  // The data README: 194 GPUDrive/Nocturne train scenes plus 50 converted ones.
+  EXPECT_EQ(train.size(), 244u);
   EXPECT_EQ(val.size(), 40u);
-  int eleven_step = 0, with_metadata = 0;
+  int eleven_step = 0, twenty_s = 0, with_metadata = 0;
   for (const auto* set : {&train, &val})
     for (const fs::path& file : *set) {
       SCOPED_TRACE(file.string());
       const Scenario s = load_scenario(file);
       EXPECT_FALSE(s.tracks.empty());
       EXPECT_FALSE(s.road_graph.empty());
-      ASSERT_TRUE(s.num_steps == 91 || s.num_steps == 11) << s.num_steps;
+      // 9.1 s scenes, 11-step test-split scenes, and WOMD's 20 s release (197-200 steps).
+      const bool twenty = s.num_steps >= 197 && s.num_steps <= 200;
+      ASSERT_TRUE(s.num_steps == 91 || s.num_steps == 11 || twenty) << s.num_steps;
       eleven_step += s.num_steps == 11;
+      twenty_s += twenty;
       with_metadata += s.metadata.sdc_track_index.has_value();
       ASSERT_GE(s.ego_index, 0);
       EXPECT_TRUE(s.ego().valid_at(s.current_step));
@@ -44,6 +48,7 @@ TEST(WomdData, LoadsAllTrainAndValScenes) {
       EXPECT_EQ(s.ego_rule, s.metadata.sdc_track_index ? EgoRule::kSdcTrackIndex : EgoRule::kNearestToCentroid);
     }
   EXPECT_EQ(eleven_step, 3);  // the test-split scenes named in the data README
+  EXPECT_EQ(twenty_s, 11);    // the 20 s scenes named there
   EXPECT_GT(with_metadata, 0);
 }
 
