@@ -2,7 +2,7 @@
 imapsim_library(imapsim_env_core
   SOURCES core/error.cc road_graph.cc scenario.cc dynamics.cc)
 
-foreach(dir io io/womd_tfrecord io/lyft_zarr collision sensors draw)
+foreach(dir io io/womd_tfrecord io/lyft_zarr io/commonroad collision sensors draw)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,6 +1,7 @@
 #pragma once
 // Road graph: typed polylines as given by the data (WOMD samples them about every 0.5 m; we
-// keep the points as given, no resampling) with queries by type and by distance.
+// keep the points as given, no resampling; CommonRoad's sparse lanelet bounds are densified to
+// WOMD's spacing by its reader) with queries by type and by distance.
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -22,6 +23,12 @@ struct Polyline {
   std::int64_t id = -1;  // data's feature id, or index in the file
   RoadType type = RoadType::kLane;
   std::vector<Vec2> points_m;
+  // Lane connectivity where the data gives it (CommonRoad lanelets): ids of the kLane polylines
+  // that this lane continues into / comes from. Plain data for code that follows lanes (IDM,
+  // reference paths); nothing in the graph's queries uses it. Empty when the data has none
+  // (WOMD JSON, TFRecord as read here).
+  std::vector<std::int64_t> successor_ids = {};
+  std::vector<std::int64_t> predecessor_ids = {};
 };
 
 struct PolylineHit {

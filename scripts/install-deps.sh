@@ -13,7 +13,7 @@ PACKAGES=(
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
-  protobuf-compiler libprotobuf-dev libblosc-dev
+  protobuf-compiler libprotobuf-dev libblosc-dev libexpat1-dev
 )
 
 missing=()

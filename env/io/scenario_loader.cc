@@ -4,9 +4,11 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <system_error>
 
 #include "env/core/error.h"
+#include "env/io/commonroad/commonroad_xml.h"
 #include "env/io/gzip.h"
 #include "env/io/lyft_zarr/lyft_zarr.h"
 #include "env/io/womd_tfrecord/womd_tfrecord.h"
@@ -35,26 +37,70 @@ std::string read_bytes(const fs::path& path, std::size_t limit) {
   return bytes;
 }
 
+// The first bytes of the content: gunzipped when they start with the gzip magic. nullopt for
+// gzip that does not decode: the probe that sees it claims it, so that gunzip() reports the
+// corruption precisely.
+std::optional<std::string> content_prefix(std::string_view first_bytes) {
+  if (!io::is_gzip(first_bytes)) return std::string(first_bytes);
+  std::string inflated = io::gunzip_prefix(first_bytes, 1024);
+  if (inflated.empty()) return std::nullopt;
+  return inflated;
+}
+
 // WOMD JSON, plain or gzip: the (decompressed) content starts with '{' after optional BOM and
 // whitespace.
 bool probe_womd_json(const fs::path&, std::string_view first_bytes) {
-  std::string inflated;
-  if (io::is_gzip(first_bytes)) {
-    inflated = io::gunzip_prefix(first_bytes, 256);
-    // Undecodable gzip: claim it so that gunzip() reports the corruption precisely.
-    if (inflated.empty()) return true;
-    first_bytes = inflated;
-  }
-  if (first_bytes.starts_with("\xEF\xBB\xBF")) first_bytes.remove_prefix(3);
-  const auto start = first_bytes.find_first_not_of(" \t\r\n");
-  return start != std::string_view::npos && first_bytes[start] == '{';
+  const auto content = content_prefix(first_bytes);
+  if (!content) return true;
+  std::string_view text = *content;
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+  const auto start = text.find_first_not_of(" \t\r\n");
+  return start != std::string_view::npos && text[start] == '{';
+}
+
+// CommonRoad XML, plain or gzip (env/io/commonroad): the content opens a <commonRoad> root.
+bool probe_commonroad(const fs::path&, std::string_view first_bytes) {
+  const auto content = content_prefix(first_bytes);
+  return content && looks_like_commonroad_xml(*content);
+}
+
+// One file, one scene: the formats without selectors.
+void check_no_selector(const std::string& spec, std::string_view format) {
+  if (!fs::is_regular_file(spec))
+    IMAPSIM_FAIL(spec, ": a ", format, " file holds one scene and takes no selector (':INDEX' or '@ID')");
 }
 
 std::vector<Scenario> load_womd_json_all(const std::string& spec, const LoadOptions& options) {
-  if (!fs::is_regular_file(spec))
-    IMAPSIM_FAIL(spec, ": a WOMD JSON file holds one scene and takes no selector (':INDEX' or '@ID')");
+  check_no_selector(spec, "WOMD JSON");
   std::vector<Scenario> out;
   out.push_back(parse_womd_json(read_scenario_text(spec), spec, options));
+  return out;
+}
+
+std::vector<Scenario> load_commonroad_all(const std::string& spec, const LoadOptions&) {
+  check_no_selector(spec, "CommonRoad XML");
+  std::vector<Scenario> out;
+  out.push_back(parse_commonroad_xml(read_scenario_text(spec), spec));
+  return out;
+}
+
+std::string known_formats();
+
+bool probe_folder(const fs::path& path, std::string_view) {
+  std::error_code ec;
+  return fs::is_directory(path, ec);
+}
+
+// Every source of the folder in path order; stops once options.max_scenes are read.
+std::vector<Scenario> load_folder_all(const std::string& spec, const LoadOptions& options) {
+  if (!fs::is_directory(spec)) IMAPSIM_FAIL(spec, ": a folder of scenes takes no selector (':INDEX' or '@ID')");
+  const std::vector<fs::path> sources = scene_sources(spec);
+  if (sources.empty()) IMAPSIM_FAIL(spec, ": a folder without scene files (known formats: ", known_formats(), ")");
+  std::vector<Scenario> out;
+  for (const fs::path& source : sources) {
+    for (Scenario& s : load_scenarios(source.string(), options)) out.push_back(std::move(s));
+    if (options.max_scenes > 0 && static_cast<int>(out.size()) >= options.max_scenes) break;
+  }
   return out;
 }
 
@@ -82,6 +128,9 @@ constexpr ScenarioFormat kFormats[] = {
     {"womd-json", "WOMD scene as GPUDrive/Nocturne JSON, plain or gzip", probe_womd_json_not_tfrecord, load_womd_json_all},
     {"womd-tfrecord", "WOMD Scenario protos in a TFRecord file, FILE[:INDEX|@SCENARIO_ID]", probe_womd_tfrecord, load_womd_tfrecord_all},
     {"lyft-zarr", "Lyft Level 5 l5kit zarr dataset directory, DIR[:SCENE]", probe_lyft_zarr, load_lyft_zarr_all},
+    {"commonroad-xml", "CommonRoad 2020a scenario XML, plain or gzip", probe_commonroad, load_commonroad_all},
+    // Last: a directory that no format above claims.
+    {"folder", "a directory of scene files in any of these formats, mixed, read recursively", probe_folder, load_folder_all},
 };
 
 std::string known_formats() {
@@ -114,6 +163,44 @@ std::string read_scenario_text(const fs::path& path) {
   return bytes;
 }
 
+namespace {
+
+// The format that claims `path` (its first bytes `head`; "" for a directory), or nullptr.
+const ScenarioFormat* format_of(const fs::path& path, std::string_view head, bool folders) {
+  for (const auto& format : kFormats)
+    if ((folders || format.load_all != load_folder_all) && format.probe(path, head)) return &format;
+  return nullptr;
+}
+
+// Nested folders deeper than this are not entered (a symlink loop must not recurse forever).
+constexpr int kMaxFolderDepth = 16;
+
+void collect_sources(const fs::path& dir, int depth, std::vector<fs::path>& out) {
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (!e.path().filename().string().starts_with(".")) entries.push_back(e.path());
+  std::sort(entries.begin(), entries.end());
+  for (const fs::path& p : entries) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      if (format_of(p, "", false)) out.push_back(p);
+      else if (depth < kMaxFolderDepth) collect_sources(p, depth + 1, out);
+    } else if (fs::is_regular_file(p, ec)) {
+      const std::string head = read_bytes(p, kProbeBytes);
+      if (!head.empty() && format_of(p, head, false)) out.push_back(p);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<fs::path> scene_sources(const fs::path& dir) {
+  if (!fs::is_directory(dir)) IMAPSIM_FAIL(dir.string(), ": not a directory");
+  std::vector<fs::path> out;
+  collect_sources(dir, 0, out);
+  return out;
+}
+
 std::vector<Scenario> load_scenarios(const std::string& spec, const LoadOptions& options) {
   const fs::path path = resolve_spec(spec);
   std::string head;
@@ -122,9 +209,11 @@ std::vector<Scenario> load_scenarios(const std::string& spec, const LoadOptions&
     if (head.empty()) IMAPSIM_FAIL(spec, ": file is empty");
   }
   else if (!fs::is_directory(path)) IMAPSIM_FAIL(spec, ": neither a regular file nor a directory");
-  for (const auto& format : kFormats)
-    if (format.probe(path, head)) return format.load_all(spec, options);
-  IMAPSIM_FAIL(spec, ": not a known scene format (known: ", known_formats(), ")");
+  const ScenarioFormat* format = format_of(path, head, true);
+  if (!format) IMAPSIM_FAIL(spec, ": not a known scene format (known: ", known_formats(), ")");
+  std::vector<Scenario> scenes = format->load_all(spec, options);
+  if (options.max_scenes > 0 && static_cast<int>(scenes.size()) > options.max_scenes) scenes.resize(options.max_scenes);
+  return scenes;
 }
 
 Scenario load_scenario(const fs::path& path, const LoadOptions& options) {

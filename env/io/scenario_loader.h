@@ -10,6 +10,10 @@
 //   "womd-tfrecord"  WOMD Scenario protos in a TFRecord file, FILE[:INDEX|@SCENARIO_ID]
 //                    (env/io/womd_tfrecord).
 //   "lyft-zarr"      Lyft Level 5 l5kit zarr directory, DIR[:SCENE] (env/io/lyft_zarr).
+//   "commonroad-xml" CommonRoad 2020a scenario XML (lanelet map + recorded traffic), plain or
+//                    gzip, one scene per file (env/io/commonroad/commonroad_xml.h).
+//   "folder"         any other directory: every scene source found in it recursively
+//                    (scene_sources), in path order, formats mixed; the last entry.
 // To add a format: write its probe and load_all in its own folder under env/io/, add one line
 // to kFormats, and link its target into imapsim_io. A spec may carry a selector after the path (":3", "@id"): when the
 // spec itself does not exist, the part before the last ':' or '@' after the last '/' is probed.
@@ -57,6 +61,9 @@ struct LoadOptions {
   // file, record index and byte offset).
   bool skip_corrupt = false;
   std::function<void(const std::string& message)> on_skipped;
+  // When > 0, at most this many scenes (the first ones in order); a folder stops reading files
+  // once it has them.
+  int max_scenes = 0;
 };
 
 // Loads the one scene at `path` (any registered format). Throws Error when the file holds
@@ -70,6 +77,12 @@ std::vector<Scenario> load_scenarios(const std::string& spec, const LoadOptions&
 // Scenario::source.
 Scenario parse_womd_json(std::string_view text, const std::string& source_name,
                          const LoadOptions& options = {});
+
+// The scene sources inside `dir`, in path order, recursively: each file whose content a format
+// accepts and each directory a format accepts as a whole (a zarr dataset, not entered). Files
+// that no format accepts (READMEs, lists) and names starting with '.' are passed over. Throws
+// Error when `dir` is not a directory.
+std::vector<std::filesystem::path> scene_sources(const std::filesystem::path& dir);
 
 // The file's bytes, gunzipped when they start with the gzip magic (at most 1 GiB either way).
 std::string read_scenario_text(const std::filesystem::path& path);

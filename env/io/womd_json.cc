@@ -8,6 +8,7 @@
 
 #include "env/core/error.h"
 #include "env/io/json_reader.h"
+#include "env/io/plausible_bounds.h"
 #include "env/io/scenario_loader.h"
 
 namespace imapsim {
@@ -19,13 +20,11 @@ using io::JsonReader;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = 3.14159265358979323846;
-// Plausibility bounds for numbers at valid steps. WOMD's global coordinates stay within about
-// 4e4 m and its fastest recorded agent here moves at under 100 m/s; these bounds only catch
-// garbage (sentinels, unit mix-ups, overflowed literals), not unusual driving.
-constexpr double kMaxAbsCoordinateM = 1e6;
-constexpr double kMaxAbsVelocityMps = 1e3;
-constexpr double kMaxAbsHeadingRad = 1e4;
-constexpr double kMaxSizeM = 100.0;
+// Plausibility bounds for numbers at valid steps (env/io/plausible_bounds.h).
+using io::kMaxAbsCoordinateM;
+using io::kMaxAbsHeadingRad;
+using io::kMaxAbsVelocityMps;
+using io::kMaxSizeM;
 
 [[noreturn]] void fail_at(const std::string& source, const std::string& path, const std::string& what) {
   IMAPSIM_FAIL(source, ": ", path, ": ", what);

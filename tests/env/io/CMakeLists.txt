@@ -1,4 +1,4 @@
-# Tests of env/io (the WOMD JSON loader). The womd_tfrecord/ and lyft_zarr/ sub-folders are
+# Tests of env/io (the WOMD JSON loader). The womd_tfrecord/, lyft_zarr/ and commonroad/ sub-folders are
 # added by tests/CMakeLists.txt itself.
 imapsim_test(env_io_test
   SOURCES scenario_loader_test.cc scenario_summary_test.cc json_loader_mutation_test.cc

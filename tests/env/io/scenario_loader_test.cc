@@ -475,7 +475,9 @@ TEST(ScenarioLoaderErrors, Files) {
                   "not a known scene format (known: womd-json");
   const auto scene = write_file(dir / "scene.json", small_womd_scene().dump());
   EXPECT_CONTAINS(error_of([&] { load_scenarios(scene.string() + ":3"); }), "takes no selector");
-  EXPECT_CONTAINS(error_of([&] { load_scenario(dir); }), "not a known scene format");
+  // A directory is a folder of scenes (the "folder" format): one without any is an error.
+  std::filesystem::create_directories(dir / "no_scenes");
+  EXPECT_CONTAINS(error_of([&] { load_scenario(dir / "no_scenes"); }), "a folder without scene files");
 
   // A bad file name is part of every message.
   const auto bad = write_file(dir / "bad.json", "{\"objects\": [}");

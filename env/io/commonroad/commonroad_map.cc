@@ -1,0 +1,182 @@
+#include "env/io/commonroad/commonroad_map.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "env/core/error.h"
+#include "env/io/plausible_bounds.h"
+
+namespace imapsim::commonroad {
+
+namespace {
+
+using io::kMaxAbsCoordinateM;
+
+enum Side { kLeft = 0, kRight = 1 };
+
+const std::vector<Vec2>& bound(const RawLanelet& l, int side) {
+  return side == kLeft ? l.left.points_m : l.right.points_m;
+}
+
+double length_of(const std::vector<Vec2>& p) {
+  double s = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) s += (p[i] - p[i - 1]).norm();
+  return s;
+}
+
+// The point at arc-length fraction u in [0, 1] of a polyline of positive length.
+Vec2 at_fraction(const std::vector<Vec2>& p, double total, double u) {
+  const double target = u * total;
+  double s = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const double len = (p[i] - p[i - 1]).norm();
+    if (len > 0 && s + len >= target) return p[i - 1] + ((target - s) / len) * (p[i] - p[i - 1]);
+    s += len;
+  }
+  return p.back();
+}
+
+// The bound of a neighbouring lanelet that faces this one.
+struct Facing {
+  int lanelet = -1;  // index
+  int side = kLeft;
+};
+
+double distance_to(Vec2 p, const std::vector<Vec2>& line) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    const Vec2 a = line[i - 1], d = line[i] - a;
+    const double len2 = d.dot(d);
+    const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (p - (a + u * d)).norm());
+  }
+  return best;
+}
+
+// Two bounds are one line when every vertex of each lies on the other (within the tolerance):
+// neighbours often sample their shared bound with different vertices.
+bool same_line(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  for (const Vec2& p : a)
+    if (distance_to(p, b) > kSharedBoundToleranceM) return false;
+  for (const Vec2& p : b)
+    if (distance_to(p, a) > kSharedBoundToleranceM) return false;
+  return true;
+}
+
+std::string where(const RawLanelet& l, const std::string& source) {
+  return detail::concat(source, ": lanelet ", l.id, " (line ", l.line, "): ");
+}
+
+void check_bound(const RawLanelet& l, int side, const std::string& source) {
+  const char* name = side == kLeft ? "leftBound" : "rightBound";
+  const LaneletBound& b = side == kLeft ? l.left : l.right;
+  if (!b.present) IMAPSIM_FAIL(where(l, source), "missing <", name, ">");
+  if (b.points_m.size() < 2) IMAPSIM_FAIL(where(l, source), "<", name, "> has ", b.points_m.size(), " point(s), needs at least 2");
+  for (std::size_t i = 0; i < b.points_m.size(); ++i)
+    if (std::abs(b.points_m[i].x) > kMaxAbsCoordinateM || std::abs(b.points_m[i].y) > kMaxAbsCoordinateM)
+      IMAPSIM_FAIL(where(l, source), "<", name, "> point ", i, " (", b.points_m[i].x, ", ", b.points_m[i].y,
+                   ") is beyond 1e6 m");
+  if (length_of(b.points_m) <= 0) IMAPSIM_FAIL(where(l, source), "<", name, "> has zero length");
+}
+
+}  // namespace
+
+std::vector<Vec2> densify(const std::vector<Vec2>& points, double max_spacing_m) {
+  std::vector<Vec2> out;
+  out.reserve(points.size() * 4);
+  for (const Vec2& p : points) {
+    if (out.empty()) {
+      out.push_back(p);
+      continue;
+    }
+    const Vec2 a = out.back();
+    const double len = (p - a).norm();
+    if (len <= 1e-9) continue;
+    const int pieces = static_cast<int>(std::ceil(len / max_spacing_m - 1e-9));
+    for (int k = 1; k < pieces; ++k) out.push_back(a + (static_cast<double>(k) / pieces) * (p - a));
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<Vec2> centre_line(const std::vector<Vec2>& left, const std::vector<Vec2>& right) {
+  std::vector<Vec2> out;
+  if (left.size() == right.size()) {
+    out.reserve(left.size());
+    for (std::size_t i = 0; i < left.size(); ++i) out.push_back(0.5 * (left[i] + right[i]));
+    return out;
+  }
+  const std::size_t n = std::max(left.size(), right.size());
+  const double ll = length_of(left), lr = length_of(right);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = static_cast<double>(i) / static_cast<double>(n - 1);
+    out.push_back(0.5 * (at_fraction(left, ll, u) + at_fraction(right, lr, u)));
+  }
+  return out;
+}
+
+std::vector<Polyline> lanelets_to_polylines(const std::vector<RawLanelet>& lanelets, const std::string& source) {
+  std::unordered_map<std::int64_t, int> index;
+  for (int i = 0; i < static_cast<int>(lanelets.size()); ++i) {
+    const RawLanelet& l = lanelets[i];
+    if (!index.emplace(l.id, i).second)
+      IMAPSIM_FAIL(where(l, source), "duplicate lanelet id (also at line ", lanelets[index[l.id]].line, ")");
+  }
+  auto resolve = [&](const RawLanelet& l, std::int64_t ref, const char* what) {
+    const auto it = index.find(ref);
+    if (it == index.end()) IMAPSIM_FAIL(where(l, source), "<", what, " ref=\"", ref, "\"> names no lanelet of this file");
+    return it->second;
+  };
+
+  // Who faces each bound: the lanelet's own adjacentLeft/Right, else a lanelet that names it
+  // as its neighbour (CommonRoad files do not always record adjacency both ways).
+  std::vector<std::array<Facing, 2>> facing(lanelets.size());
+  for (int i = 0; i < static_cast<int>(lanelets.size()); ++i) {
+    const RawLanelet& l = lanelets[i];
+    check_bound(l, kLeft, source);
+    check_bound(l, kRight, source);
+    for (const auto ref : l.successors) resolve(l, ref, "successor");
+    for (const auto ref : l.predecessors) resolve(l, ref, "predecessor");
+    for (int side : {kLeft, kRight}) {
+      const auto& adjacent = side == kLeft ? l.adjacent_left : l.adjacent_right;
+      if (!adjacent) continue;
+      const int j = resolve(l, adjacent->ref, side == kLeft ? "adjacentLeft" : "adjacentRight");
+      // Same direction: my left faces its right. Opposite: my left faces its left, reversed.
+      const int other_side = adjacent->same_direction ? 1 - side : side;
+      facing[i][side] = {j, other_side};
+      if (facing[j][other_side].lanelet < 0) facing[j][other_side] = {i, side};
+    }
+  }
+
+  std::vector<Polyline> out;
+  out.reserve(lanelets.size() * 3);
+  std::vector<std::array<int, 2>> emitted(lanelets.size(), {-1, -1});  // polyline index per bound
+  for (int i = 0; i < static_cast<int>(lanelets.size()); ++i) {
+    const RawLanelet& l = lanelets[i];
+    Polyline lane{l.id, RoadType::kLane, densify(centre_line(l.left.points_m, l.right.points_m), kMaxPointSpacingM)};
+    lane.successor_ids = l.successors;
+    lane.predecessor_ids = l.predecessors;
+    out.push_back(std::move(lane));
+    for (int side : {kLeft, kRight}) {
+      const Facing f = facing[i][side];
+      if (f.lanelet >= 0) {
+        // A shared bound is drawn once: skip it when the neighbour's facing bound, already
+        // emitted, is the same line.
+        const int earlier = emitted[f.lanelet][f.side];
+        if (earlier >= 0 && same_line(bound(l, side), bound(lanelets[f.lanelet], f.side))) {
+          emitted[i][side] = earlier;
+          continue;
+        }
+      }
+      emitted[i][side] = static_cast<int>(out.size());
+      out.push_back({l.id, f.lanelet >= 0 ? RoadType::kRoadLine : RoadType::kRoadEdge,
+                     densify(bound(l, side), kMaxPointSpacingM)});
+    }
+  }
+  return out;
+}
+
+}  // namespace imapsim::commonroad
