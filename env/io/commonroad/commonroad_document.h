@@ -23,7 +23,7 @@ struct Adjacent {
 
 struct RawLanelet {
   std::int64_t id = -1;
-  int line = 0;  // of the <lanelet> tag, for messages
+  int line = 0;  // of the <lanelet> tag, for messages (1-based)
   LaneletBound left, right;
   std::vector<std::int64_t> successors, predecessors;
   std::optional<Adjacent> adjacent_left, adjacent_right;

@@ -46,14 +46,15 @@ struct Facing {
 };
 
 double distance_to(Vec2 p, const std::vector<Vec2>& line) {
-  double best = std::numeric_limits<double>::infinity();
+  double best2 = std::numeric_limits<double>::infinity();
   for (std::size_t i = 1; i < line.size(); ++i) {
     const Vec2 a = line[i - 1], d = line[i] - a;
     const double len2 = d.dot(d);
     const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (p - (a + u * d)).norm());
+    const Vec2 off = p - (a + u * d);
+    best2 = std::min(best2, off.dot(off));
   }
-  return best;
+  return std::sqrt(best2);
 }
 
 // Two bounds are one line when every vertex of each lies on the other (within the tolerance):

@@ -53,9 +53,10 @@ constexpr TagName kTags[] = {
     {"intervalEnd", Tag::kIntervalEnd}, {"commonRoad", Tag::kCommonRoad},
 };
 
-Tag tag_of(std::string_view name) {
+Tag tag_of(const char* name) {
+  const std::string_view n(name);
   for (const auto& t : kTags)
-    if (t.name == name) return t.tag;
+    if (t.name[0] == n[0] && t.name == n) return t.tag;
   return Tag::kOther;
 }
 
@@ -107,7 +108,6 @@ class Reader {
     if (!parser_) IMAPSIM_FAIL(source_, ": cannot create an XML parser (out of memory)");
     XML_SetUserData(parser_, this);
     XML_SetElementHandler(parser_, &Reader::start_cb, &Reader::end_cb);
-    XML_SetCharacterDataHandler(parser_, &Reader::text_cb);
     XML_SetStartDoctypeDeclHandler(parser_, &Reader::doctype_cb);
     // XML_Parse takes an int length: feed large texts in pieces.
     constexpr std::size_t kChunk = std::size_t{1} << 26;
@@ -129,6 +129,7 @@ class Reader {
     XML_ParserFree(parser_);
     parser_ = nullptr;
     if (!problem.empty()) throw Error(problem);
+    offsets_to_lines(text);
     return std::move(doc_);
   }
 
@@ -189,10 +190,42 @@ class Reader {
     return id.value_or(-1);
   }
 
+  // Elements remember where they start for later messages. Expat's own line count is paid on
+  // every call (it rescans the text since the last one), so the byte offset is stored here and
+  // turned into a line number in one pass at the end (files are at most 1 GiB: an int holds it).
+  int offset() const { return static_cast<int>(XML_GetCurrentByteIndex(parser_)); }
+
+  void offsets_to_lines(std::string_view text) {
+    std::vector<int*> fields;
+    for (RawLanelet& l : doc_.lanelets) fields.push_back(&l.line);
+    for (RawObstacle& o : doc_.obstacles) {
+      fields.push_back(&o.line);
+      if (o.initial) fields.push_back(&o.initial->line);
+      for (RawState& st : o.trajectory) fields.push_back(&st.line);
+    }
+    std::sort(fields.begin(), fields.end(), [](const int* a, const int* b) { return *a < *b; });
+    std::size_t at = 0;
+    int line = 1;
+    for (int* f : fields) {
+      const auto to = std::min(static_cast<std::size_t>(std::max(*f, 0)), text.size());
+      line += static_cast<int>(std::count(text.begin() + static_cast<std::ptrdiff_t>(at), text.begin() + static_cast<std::ptrdiff_t>(to), '\n'));
+      at = to;
+      *f = line;
+    }
+  }
+
   void skip() { skip_depth_ = stack_.size(); }
   void capture() {
     capture_ = true;
+    // Text is wanted only inside leaf values: expat skips the indentation between elements when
+    // no handler is set, and most of the file's text is indentation.
+    XML_SetCharacterDataHandler(parser_, &Reader::text_cb);
     text_.clear();
+  }
+  void stop_capture() {
+    if (!capture_) return;
+    capture_ = false;
+    XML_SetCharacterDataHandler(parser_, nullptr);
   }
   void begin_point(bool for_state) {
     point_for_state_ = for_state;
@@ -205,7 +238,7 @@ class Reader {
     const std::size_t depth = stack_.size();
     const Tag parent = depth ? stack_.back() : Tag::kNone;
     stack_.push_back(tag);
-    capture_ = false;
+    stop_capture();
     if (skip_depth_) return;
     if (depth == 0) return start_root(tag, name, attrs);
     if (depth == 1) return start_top(tag, attrs);
@@ -227,12 +260,12 @@ class Reader {
   void start_top(Tag tag, const char** attrs) {
     if (tag == Tag::kLanelet) {
       RawLanelet& l = doc_.lanelets.emplace_back();
-      l.line = static_cast<int>(XML_GetCurrentLineNumber(parser_));
+      l.line = offset();
       l.id = id_attribute(attrs, "id", "lanelet");
       in_lanelet_ = true;
     } else if (tag == Tag::kDynamicObstacle || tag == Tag::kStaticObstacle) {
       RawObstacle& o = doc_.obstacles.emplace_back();
-      o.line = static_cast<int>(XML_GetCurrentLineNumber(parser_));
+      o.line = offset();
       o.is_static = tag == Tag::kStaticObstacle;
       o.id = id_attribute(attrs, "id", name_of(tag));
       in_obstacle_ = true;
@@ -285,7 +318,7 @@ class Reader {
         if (tag == Tag::kInitialState) {
           if (o.initial) return fail("more than one <initialState>");
           state_ = &o.initial.emplace();
-          state_->line = static_cast<int>(XML_GetCurrentLineNumber(parser_));
+          state_->line = offset();
           return;
         }
         if (tag == Tag::kTrajectory) {
@@ -309,7 +342,7 @@ class Reader {
       case Tag::kTrajectory:
         if (tag != Tag::kState) return skip();
         state_ = &o.trajectory.emplace_back();
-        state_->line = static_cast<int>(XML_GetCurrentLineNumber(parser_));
+        state_->line = offset();
         return;
       case Tag::kInitialState:
       case Tag::kState:
@@ -341,7 +374,7 @@ class Reader {
     }
     const Tag parent = stack_.size() >= 2 ? stack_[stack_.size() - 2] : Tag::kNone;
     if (capture_) {
-      capture_ = false;
+      stop_capture();
       finish_leaf(tag, parent);
     } else if (tag == Tag::kPoint) {
       finish_point();

@@ -53,7 +53,7 @@ TEST(CommonRoadErrors, MapRules) {
   std::string no_left = doc;
   no_left.erase(from, doc.find("</leftBound>", from) + 12 - from);
   std::string e = error_for(no_left);
-  EXPECT_HAS(e, "bad.xml: lanelet 2 (line ");
+  EXPECT_HAS(e, "bad.xml: lanelet 2 (line 11)");  // lanelet 1 takes lines 5 to 10
   EXPECT_HAS(e, "missing <leftBound>");
   e = error_for(edit_in(doc, kLanelet2, "<point><x>20</x><y>7</y></point>", ""));
   EXPECT_HAS(e, "lanelet 2");
