@@ -1,6 +1,7 @@
 // `imapsim validate FILE...`: loads each data file (any registered format, see
 // env/io/scenario_loader.h) and prints one summary line per scene. The first file that fails
 // to load stops the command: main.cc prints the loader's message and exits with 1.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -32,7 +33,8 @@ int validate(const ValidateOptions& o) {
   int scenes = 0;
   for (const std::string& spec : o.files) {
     for (const Scenario& s : load_scenarios(spec, load)) {
-      std::cout << spec << ": " << summarize_scenario(s) << std::endl;  // flushed: a later failure keeps it
+      // A folder's scenes name their own files. Flushed: a later failure keeps the line.
+      std::cout << (std::filesystem::is_directory(spec) ? s.source : spec) << ": " << summarize_scenario(s) << std::endl;
       ++scenes;
     }
   }
@@ -46,7 +48,7 @@ int validate(const ValidateOptions& o) {
 
 Handler register_validate(CLI::App& sub) {
   auto o = std::make_shared<ValidateOptions>();
-  sub.add_option("files", o->files, "Data files (WOMD JSON or .json.gz; other formats as registered)")->required();
+  sub.add_option("files", o->files, "Data files or folders (WOMD JSON or .json.gz, CommonRoad .xml or .xml.gz; other formats as registered)")->required();
   sub.add_flag("--skip-corrupt", o->skip_corrupt,
                "TFRecord: read past corrupt records whose length is trustworthy, and report them");
   sub.add_flag("--degrees", o->degrees, "Headings in the files are degrees (older Nocturne exports); never guessed");

@@ -67,6 +67,51 @@ bool same_line(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   return true;
 }
 
+struct Box {
+  Vec2 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  Vec2 hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  explicit Box(const std::vector<Vec2>& points) {
+    for (const Vec2& p : points) lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)}, hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+  }
+  bool overlaps(const Box& o) const { return lo.x <= o.hi.x && o.lo.x <= hi.x && lo.y <= o.hi.y && o.lo.y <= hi.y; }
+};
+
+double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+
+// Segments ab and cd cross properly: each straddles the other's line (touching is no crossing).
+bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  return ((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0));
+}
+
+bool polylines_cross(const std::vector<Vec2>& p, const std::vector<Vec2>& q) {
+  for (std::size_t i = 1; i < p.size(); ++i)
+    for (std::size_t j = 1; j < q.size(); ++j)
+      if (segments_cross(p[i - 1], p[i], q[j - 1], q[j])) return true;
+  return false;
+}
+
+// Lane centres (from the given vertices) with their boxes, for the junction test.
+struct Centres {
+  std::vector<std::vector<Vec2>> lines;
+  std::vector<Box> boxes;
+  explicit Centres(const std::vector<RawLanelet>& lanelets) {
+    for (const RawLanelet& l : lanelets) {
+      lines.push_back(centre_line(l.left.points_m, l.right.points_m));
+      boxes.emplace_back(lines.back());
+    }
+  }
+  // True when `bound` of lanelet `own` crosses another lanelet's centre: it lies inside a
+  // junction, where turning lanes overlap.
+  bool crossed_by_other(int own, const std::vector<Vec2>& bound) const {
+    const Box box(bound);
+    for (int j = 0; j < static_cast<int>(lines.size()); ++j)
+      if (j != own && box.overlaps(boxes[j]) && polylines_cross(bound, lines[j])) return true;
+    return false;
+  }
+};
+
 std::string where(const RawLanelet& l, const std::string& source) {
   return detail::concat(source, ": lanelet ", l.id, " (line ", l.line, "): ");
 }
@@ -152,6 +197,7 @@ std::vector<Polyline> lanelets_to_polylines(const std::vector<RawLanelet>& lanel
     }
   }
 
+  const Centres centres(lanelets);
   std::vector<Polyline> out;
   out.reserve(lanelets.size() * 3);
   std::vector<std::array<int, 2>> emitted(lanelets.size(), {-1, -1});  // polyline index per bound
@@ -172,6 +218,9 @@ std::vector<Polyline> lanelets_to_polylines(const std::vector<RawLanelet>& lanel
           continue;
         }
       }
+      // Inside a junction a bound is neither a curb nor a painted line (WOMD maps have only
+      // lane centres there); as a road edge it would put every crossing vehicle offroad.
+      if (centres.crossed_by_other(i, bound(l, side))) continue;
       emitted[i][side] = static_cast<int>(out.size());
       out.push_back({l.id, f.lanelet >= 0 ? RoadType::kRoadLine : RoadType::kRoadEdge,
                      densify(bound(l, side), kMaxPointSpacingM)});

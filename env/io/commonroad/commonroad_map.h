@@ -24,7 +24,8 @@ std::vector<Vec2> densify(const std::vector<Vec2>& points, double max_spacing_m)
 // they have as many points, else the mean at equal fractions of each bound's length.
 std::vector<Vec2> centre_line(const std::vector<Vec2>& left, const std::vector<Vec2>& right);
 
-// Throws imapsim::Error naming `source`, the lanelet, its id and line on a missing or short
+// A bound that properly crosses another lanelet's centre line lies inside a junction (turning
+// lanes overlap there) and is not emitted. Throws imapsim::Error naming `source`, the lanelet, its id and line on a missing or short
 // bound, a duplicate lanelet id, a non-finite or implausible point, and a predecessor,
 // successor or adjacent reference to no lanelet of the file.
 std::vector<Polyline> lanelets_to_polylines(const std::vector<RawLanelet>& lanelets, const std::string& source);

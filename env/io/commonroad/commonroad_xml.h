@@ -22,8 +22,11 @@
 //     kRoadLine where a lanelet lies beside it (adjacentLeft/adjacentRight, named by either of
 //     the two lanelets), else a kRoadEdge. A bound that two adjacent lanelets share (every
 //     vertex of each within 10 cm of the other) is emitted once.
-//   Intersection lanelets usually have no neighbours, so their bounds become road edges that
-//   cross other lanes of the junction (the rule above, applied as written).
+//   Except inside junctions: a bound (line or edge) that crosses another lanelet's centre
+//   line is not emitted. Turning lanes overlap there, so such bounds are neither curbs nor
+//   painted lines; as road edges they would put every vehicle crossing the junction offroad.
+//   WOMD maps, too, have only lane centres inside junctions. Curbs at the corners cross no
+//   lane and stay. (laneletType is not read: a crosswalk lanelet would count as a lane.)
 // - Traffic: each <dynamicObstacle> is a track (id = its id) valid from its initialState's
 //   time step through its trajectory, which must hold one <state> per step after it, in order;
 //   before and after, it is invalid. Per step: position = <position><point>, heading =

@@ -141,5 +141,39 @@ TEST(CommonRoadData, LaneLinksJoinEndToStart) {
   std::cout << links << " successor links, " << joined << " join within 0.5 m\n";
 }
 
+bool crosses(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  auto side = [](Vec2 p, Vec2 q, Vec2 r) { return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x); };
+  return side(a, b, c) * side(a, b, d) < 0 && side(c, d, a) * side(c, d, b) < 0;
+}
+
+// The recorded vehicles drive on the road: few of their paths cross a road edge (the edges
+// inside junctions, where turning lanes overlap, are not emitted; lane changes cross lines,
+// not edges).
+TEST(CommonRoadData, RecordedPathsRarelyCrossRoadEdges) {
+  for (const char* location : {"US101", "Lankershim", "Peachtree"}) {
+    int paths = 0, crossing = 0;
+    for (const fs::path& file : ngsim_files()) {
+      if (file.parent_path().filename() != location) continue;
+      const Scenario s = load_scenario(file);
+      for (const Track& t : s.tracks) {
+        bool crossed = false;
+        for (int k = 1; k < s.num_steps && !crossed; ++k) {
+          if (!t.valid_at(k - 1) || !t.valid_at(k)) continue;
+          for (int e : s.road_graph.of_type(RoadType::kRoadEdge)) {
+            const auto& pts = s.road_graph.polylines()[e].points_m;
+            for (std::size_t i = 1; i < pts.size() && !crossed; ++i)
+              crossed = crosses(t.position_m[k - 1], t.position_m[k], pts[i - 1], pts[i]);
+          }
+        }
+        ++paths;
+        crossing += crossed;
+      }
+    }
+    ASSERT_GT(paths, 100) << location;
+    EXPECT_LT(crossing, paths / 10) << location;
+    std::cout << location << ": " << crossing << " of " << paths << " recorded paths cross a road edge\n";
+  }
+}
+
 }  // namespace
 }  // namespace imapsim

@@ -62,6 +62,22 @@ TEST(CommonRoadXml, LaneletsGiveCentreLinesBoundsAndLinks) {
   EXPECT_EQ(edge.points_m.back(), (Vec2{20, 7}));
 }
 
+TEST(CommonRoadXml, BoundsCrossingAnotherLaneAreJunctionInteriorAndDropped) {
+  // Lanelet 4 turns across lanelet 3 (a junction): the bounds of both that cross the other's
+  // centre go; lanelet 3's centre line and lanelet 1's curb stay.
+  const std::string doc = testing::edit_in(
+      commonroad_test_doc(), "</lanelet>\n  <trafficSign", "<trafficSign",
+      testing::cr_lanelet(4, testing::cr_point(25, -5) + testing::cr_point(35, 10),
+                          testing::cr_point(27, -5) + testing::cr_point(37, 10), "") + "  <trafficSign");
+  const Scenario s = parse_commonroad_xml(doc, "test.xml");
+  EXPECT_EQ(s.road_graph.of_type(RoadType::kLane).size(), 4u);
+  EXPECT_EQ(count_of(s, RoadType::kRoadEdge, 4), 0);
+  EXPECT_EQ(count_of(s, RoadType::kRoadEdge, 3), 0);
+  EXPECT_EQ(count_of(s, RoadType::kRoadEdge, 1), 1);
+  EXPECT_EQ(s.road_graph.of_type(RoadType::kRoadEdge).size(), 2u);  // 1 right, 2 left
+  EXPECT_EQ(s.road_graph.of_type(RoadType::kRoadLine).size(), 1u);
+}
+
 TEST(CommonRoadXml, UnequalBoundsAverageAtEqualFractionsOfLength) {
   const auto c = commonroad::centre_line({{0, 2}, {10, 2}}, {{0, 0}, {4, 0}, {10, 0}});
   ASSERT_EQ(c.size(), 3u);
