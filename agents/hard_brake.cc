@@ -8,8 +8,12 @@
 
 namespace imapsim {
 
-HardBrakeController::HardBrakeController(const ControllerParams& p) : decel_(p.get("decel_mps2", 4.0)) {
+HardBrakeController::HardBrakeController(const ControllerParams& p)
+    : decel_(p.get("decel_mps2", 4.0)), accel_(p.get("accel_mps2", 0.0)) {
   if (!(decel_ > 0)) IMAPSIM_FAIL("hard_brake: decel_mps2 must be > 0, got ", decel_);
+  if (p.has("accel_mps2") && !(accel_ > 0)) IMAPSIM_FAIL("hard_brake: accel_mps2 must be > 0, got ", accel_);
+  if (p.has("accel_mps2") && p.has("decel_mps2"))
+    IMAPSIM_FAIL("hard_brake: give decel_mps2 or accel_mps2, not both");
 }
 
 void HardBrakeController::reset(const WorldView& world, std::span<const int> agents, std::uint64_t) {
@@ -43,7 +47,7 @@ void HardBrakeController::act(const WorldView& world, std::span<const int> agent
     const std::size_t j = it == p.s.begin() ? 0 : static_cast<std::size_t>(it - p.s.begin()) - 1;
     if (j + 1 < p.s.size() && p.s[j + 1] - p.s[j] > 0.2)
       kappa = wrap_angle(p.heading[j + 1] - p.heading[j]) / (p.s[j + 1] - p.s[j]);
-    const double accel = dt > 0 ? -std::min(decel_, v / dt) : -decel_;
+    const double accel = accel_ > 0 ? accel_ : dt > 0 ? -std::min(decel_, v / dt) : -decel_;
     out[k] = Action{accel, v * kappa};
     p.travelled_m += v * dt;
   }

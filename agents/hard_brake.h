@@ -7,6 +7,9 @@
 // Parameters (scenario YAML / ControllerParams):
 //   decel_mps2  deceleration in m/s^2, > 0 (default 4). The Env clips it to the dynamics'
 //               max_accel_mps2 like any action.
+//   accel_mps2  instead of braking, accelerate at this rate (> 0) along the same path: the
+//               other half of the reactivity bench's paired-leader probe (a leader braking vs
+//               one accelerating). Not together with decel_mps2.
 //
 // The acceleration is -min(decel, v / dt): the last braking step ends exactly at speed 0 and a
 // stopped agent gets 0, so the controller never asks to reverse (the unicycle would clamp the
@@ -34,6 +37,8 @@ class HardBrakeController final : public Controller {
   void act(const WorldView& world, std::span<const int> agents, std::span<Action> out) override;
 
   double decel_mps2() const { return decel_; }
+  // > 0 when the agent accelerates instead (accel_mps2).
+  double accel_mps2() const { return accel_; }
 
  private:
   struct Path {
@@ -41,6 +46,7 @@ class HardBrakeController final : public Controller {
     double travelled_m = 0.0;
   };
   double decel_ = 4.0;
+  double accel_ = 0.0;
   std::map<int, Path> paths_;  // per track index
 };
 

@@ -188,6 +188,7 @@ void PlannerController::reset(const WorldView& world, std::span<const int> agent
     const auto& w = imap_model_->window;
     o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
     o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m;
+    o.map_selection = w.map_selection;
   } else if (config_.predictor == "sampp_plan") {
     const auto& w = sampp_model_->window;
     o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;

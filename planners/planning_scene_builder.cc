@@ -55,7 +55,10 @@ PlanningScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
   }
   s.map_points = torch::zeros({1, o.max_polylines, o.points_per_segment, imap::kMapPointDim});
   s.map_mask = torch::zeros({1, o.max_polylines, o.points_per_segment});
-  const auto chosen = imap::nearest_segments(segments_, positions[ego], o.map_radius_m, o.max_polylines);
+  std::vector<std::vector<Vec2>> anchors;
+  for (int i : rows_)
+    anchors.push_back(imap::path_anchors(positions[i], now.agents[i].heading_rad(), now.agents[i].speed_mps));
+  const auto chosen = imap::select_segments(o.map_selection, segments_, anchors, o.map_radius_m, o.max_polylines);
   imap::put_map(sc, segments_, chosen, frame_, t, o.points_per_segment, s.map_points.data_ptr<float>(),
                 s.map_mask.data_ptr<float>());
   return ps;

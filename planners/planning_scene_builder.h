@@ -22,6 +22,7 @@ struct SceneBuildOptions {
   int max_polylines = 96;
   int points_per_segment = 20;
   double map_radius_m = 80.0;
+  imap::MapSelection map_selection = imap::MapSelection::kCentre;  // the policy window's
 };
 
 class PlanningSceneBuilder {

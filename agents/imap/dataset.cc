@@ -32,9 +32,78 @@ WindowDataset::WindowDataset(std::vector<Scenario> scenes, const WindowConfig& c
   }
 }
 
+namespace {
+
+// Position, heading and arc length along a logged path (window frame), at arc length `at`.
+struct PathPoint {
+  float x, y, c, s;
+};
+PathPoint point_along(const std::vector<float>& xs, const std::vector<float>& ys, const std::vector<double>& arc,
+                      double at) {
+  std::size_t k = 1;
+  while (k + 1 < arc.size() && arc[k] < at) ++k;
+  const double len = arc[k] - arc[k - 1];
+  const double u = len > 1e-9 ? std::clamp((at - arc[k - 1]) / len, 0.0, 1.0) : 0.0;
+  const double dx = xs[k] - xs[k - 1], dy = ys[k] - ys[k - 1], n = std::hypot(dx, dy);
+  PathPoint p;
+  p.x = static_cast<float>(xs[k - 1] + u * dx), p.y = static_cast<float>(ys[k - 1] + u * dy);
+  p.c = n > 1e-9 ? static_cast<float>(dx / n) : 1.0f, p.s = n > 1e-9 ? static_cast<float>(dy / n) : 0.0f;
+  return p;
+}
+
+}  // namespace
+
+void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* rng,
+                                 const AugmentConfig& aug, float* states, float* valid, float* forced) const {
+  const auto& c = config_;
+  const int steps = c.steps(), h = c.history_steps;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto full_future = [&](std::size_t ai) {
+    for (int k = h; k < steps; ++k)
+      if (valid[ai * steps + k] < 0.5f) return false;
+    return true;
+  };
+  auto state = [&](std::size_t ai, int k) { return states + (ai * steps + k) * kStateDim; };
+  std::vector<std::size_t> braking_candidates;
+  for (std::size_t ai = 0; ai < agents.size(); ++ai) {
+    if (!full_future(ai)) continue;
+    const double p = ai == 0 ? aug.force_ego_probability : aug.force_agent_probability;
+    if (unit(*rng) >= p) continue;
+    forced[ai] = 1.0f;
+    if (state(ai, h)[kSpeed] > 3.0f) braking_candidates.push_back(ai);
+  }
+  if (braking_candidates.empty() || unit(*rng) >= aug.brake_probability) return;
+  const std::size_t lead =
+      braking_candidates[std::uniform_int_distribution<std::size_t>(0, braking_candidates.size() - 1)(*rng)];
+  // The leader's logged path t0 .. t0 + horizon, and the same path driven at a decelerating speed.
+  std::vector<float> xs, ys;
+  std::vector<double> arc{0.0};
+  for (int k = h; k < steps; ++k) {
+    xs.push_back(state(lead, k)[kX]), ys.push_back(state(lead, k)[kY]);
+    if (k > h) arc.push_back(arc.back() + std::hypot(xs.back() - xs[xs.size() - 2], ys.back() - ys[ys.size() - 2]));
+  }
+  const double decel = 2.0 + 3.0 * unit(*rng), v0 = state(lead, h)[kSpeed], dt = DynamicsConfig{}.dt_s;
+  for (int k = h + 1; k < steps; ++k) {
+    const double t = (k - h) * dt, stop = v0 / decel;
+    const double travelled = t < stop ? v0 * t - 0.5 * decel * t * t : 0.5 * v0 * stop;
+    const PathPoint p = point_along(xs, ys, arc, std::min(travelled, arc.back()));
+    float* q = state(lead, k);
+    q[kX] = p.x, q[kY] = p.y, q[kCos] = p.c, q[kSin] = p.s;
+    q[kSpeed] = static_cast<float>(std::max(0.0, v0 - decel * t));
+  }
+  const float clear2 = static_cast<float>(aug.brake_clear_m * aug.brake_clear_m);
+  for (std::size_t ai = 0; ai < agents.size(); ++ai) {
+    if (ai == lead || forced[ai] > 0.5f) continue;
+    for (int k = h + 1; k < steps; ++k) {
+      const float dx = state(ai, k)[kX] - state(lead, k)[kX], dy = state(ai, k)[kY] - state(lead, k)[kY];
+      if (dx * dx + dy * dy < clear2) valid[ai * steps + k] = 0.0f;
+    }
+  }
+}
+
 void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rng,
                                 const AugmentConfig& aug, float* states, float* valid, float* attr,
-                                float* points, float* pmask) const {
+                                float* points, float* pmask, float* forced) const {
   const auto& c = config_;
   const Scenario& sc = sd.scenario;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -63,7 +132,6 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
   }
 
   // Agents: the centre first, then the nearest others valid at t0 within the radius.
-  const Vec2 cpos = ct.position_m[t0];
   const int n = static_cast<int>(sc.tracks.size());
   std::vector<Vec2> positions(n);
   std::vector<std::uint8_t> present(n, 0);
@@ -121,9 +189,16 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
     }
   }
 
-  // Map: the segments nearest to the centre (scene frame distances), up to max_polylines, with
-  // the traffic lights of t0.
-  const auto chosen = nearest_segments(sd.segments, cpos, c.map_radius_m, c.max_polylines);
+  if (forced && chance(aug.force_probability)) force_agents(agents, rng, aug, states, valid, forced);
+
+  // Map: the segments near the centre or near every agent's path (scene frame distances), up to
+  // max_polylines, with the traffic lights of t0.
+  std::vector<std::vector<Vec2>> anchors;
+  for (int i : agents) {
+    const Track& tr = sc.tracks[i];
+    anchors.push_back(path_anchors(tr.position_m[t0], tr.heading_rad[t0], tr.velocity_mps[t0].norm()));
+  }
+  const auto chosen = select_segments(c.map_selection, sd.segments, anchors, c.map_radius_m, c.max_polylines);
   put_map(sc, sd.segments, chosen, frame, t0, c.points_per_segment, points, pmask);
 }
 
@@ -138,11 +213,14 @@ SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt1
   out.attr = torch::zeros({b, a, kAgentAttrDim});
   out.map_points = torch::zeros({b, l, p, kMapPointDim});
   out.map_mask = torch::zeros({b, l, p});
+  const bool forcing = rng && augment.force_probability > 0.0;
+  if (forcing) out.forced = torch::zeros({b, a});
   for (long i = 0; i < b; ++i) {
     const WindowRef& w = windows_.at(indices[i]);
     fill_window(scenes_[w.scene], w.t0, rng, augment, out.states[i].data_ptr<float>(),
                 out.valid[i].data_ptr<float>(), out.attr[i].data_ptr<float>(),
-                out.map_points[i].data_ptr<float>(), out.map_mask[i].data_ptr<float>());
+                out.map_points[i].data_ptr<float>(), out.map_mask[i].data_ptr<float>(),
+                forcing ? out.forced[i].data_ptr<float>() : nullptr);
     // A non-finite number in a valid sample would silently poison training: name the scene.
     auto finite = [&](const torch::Tensor& t, const char* what) {
       if (!torch::isfinite(t[i]).all().item<bool>())

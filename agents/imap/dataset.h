@@ -31,6 +31,7 @@ struct WindowConfig {
   int max_polylines = 96;
   int points_per_segment = 20;
   double map_radius_m = 80.0;
+  MapSelection map_selection = MapSelection::kCentre;  // the local models use kAgents
   int steps() const { return history_steps + 1 + horizon; }
 };
 
@@ -40,6 +41,19 @@ struct AugmentConfig {
   double max_shift_m = 10.0;          // dx, dy ~ U[-max, max]
   double max_yaw_rad = 0.8;           // dphi ~ U[-max, max]
   double nlls_probability = 0.0;      // NLLS-perturb one agent of the window (map_nlls)
+  // Reaction training (DESIGN section 4, issue 11): in a window drawn with force_probability,
+  // each agent valid over the whole future is teacher-forced along its log with
+  // force_agent_probability (the centre agent with force_ego_probability), as planning forces
+  // the ego along a plan; SceneTensors::forced marks them and the loss skips them. With
+  // brake_probability one forced agent faster than 3 m/s instead brakes along its logged path
+  // at U[2, 5] m/s^2 (a braking-leader curriculum the data lacks); the other agents' future
+  // samples within brake_clear_m of its new position are then no longer targets (valid = 0):
+  // what they did in the log was a reaction to a leader that no longer drives that way.
+  double force_probability = 0.0;
+  double force_agent_probability = 0.3;
+  double force_ego_probability = 0.5;
+  double brake_probability = 0.0;
+  double brake_clear_m = 10.0;
   static AugmentConfig paper(bool nlls) { return {0.1, 0.1, 10.0, 0.8, nlls ? 0.1 : 0.0}; }
 };
 
@@ -75,7 +89,12 @@ class WindowDataset {
     std::vector<MapSegment> segments;  // split_map of the road graph, once per scene
   };
   void fill_window(const SceneData& s, int t0, std::mt19937_64* rng, const AugmentConfig& aug,
-                   float* states, float* valid, float* attr, float* points, float* pmask) const;
+                   float* states, float* valid, float* attr, float* points, float* pmask,
+                   float* forced) const;
+  // Draws the teacher-forced agents of one window (and the braking curriculum), writing forced[]
+  // and, for a braking leader, its new future states and the others' cleared targets.
+  void force_agents(std::span<const int> agents, std::mt19937_64* rng, const AugmentConfig& aug,
+                    float* states, float* valid, float* forced) const;
 
   WindowConfig config_;
   std::vector<SceneData> scenes_;

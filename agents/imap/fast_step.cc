@@ -416,6 +416,7 @@ bool cpu_float(const torch::Tensor& t) {
 bool FastImapStep::supports(const ImapNetImpl& net, const torch::Tensor& states, const torch::Tensor& attr,
                             const torch::Tensor& mask, const torch::Tensor& hidden, const MapEncoding& map) {
   const ImapConfig& c = net.config();
+  if (c.local) return false;  // the local architecture runs torch_step (not ported yet)
   if (c.embed <= 0 || c.embed > kMaxEmbed || c.intent_heads <= 0 || c.embed % c.intent_heads != 0 ||
       c.hidden <= 0 || c.gnn_width <= 0 || c.gnn_iterations < 0)
     return false;

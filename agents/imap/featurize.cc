@@ -41,6 +41,11 @@ std::vector<MapSegment> split_map(const RoadGraph& graph, int p) {
       seg.polyline = pi;
       seg.points_m.assign(pts.begin() + first, pts.begin() + last);
       seg.dir.assign(dir.begin() + first, dir.begin() + last);
+      Vec2 lo = seg.points_m.front(), hi = lo;
+      for (const Vec2& q : seg.points_m)
+        lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)}, hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
+      seg.centre_m = 0.5 * (lo + hi);
+      for (const Vec2& q : seg.points_m) seg.radius_m = std::max(seg.radius_m, (q - seg.centre_m).norm());
       out.push_back(std::move(seg));
       if (last == n) break;
     }
@@ -116,6 +121,69 @@ std::vector<int> nearest_segments(std::span<const MapSegment> segments, Vec2 cen
   std::vector<int> out(n);
   for (std::size_t k = 0; k < n; ++k) out[k] = near[k].second;
   return out;
+}
+
+std::string_view to_string(MapSelection m) { return m == MapSelection::kAgents ? "agents" : "centre"; }
+
+std::optional<MapSelection> parse_map_selection(std::string_view name) {
+  if (name == "centre") return MapSelection::kCentre;
+  if (name == "agents") return MapSelection::kAgents;
+  return std::nullopt;
+}
+
+std::vector<Vec2> path_anchors(Vec2 p, double heading_rad, double speed_mps) {
+  const Vec2 u{std::cos(heading_rad), std::sin(heading_rad)};
+  const double v = std::max(0.0, speed_mps);
+  return {p, p + (1.5 * v) * u, p + (3.0 * v) * u};
+}
+
+std::vector<int> segments_near_agents(std::span<const MapSegment> segments,
+                                      std::span<const std::vector<Vec2>> anchors, double radius_m,
+                                      int max_segments) {
+  const std::size_t budget = static_cast<std::size_t>(std::max(0, max_segments));
+  std::vector<std::vector<int>> ranked(anchors.size());
+  std::vector<std::pair<double, int>> near;
+  for (std::size_t a = 0; a < anchors.size(); ++a) {
+    near.clear();
+    for (int si = 0; si < static_cast<int>(segments.size()); ++si) {
+      const auto& pts = segments[si].points_m;
+      if (pts.empty()) continue;
+      // The bounding circle first: most of a map is far from any one agent.
+      double bound = 1e300;
+      for (const Vec2& q : anchors[a]) bound = std::min(bound, (q - segments[si].centre_m).norm());
+      if (bound - segments[si].radius_m > radius_m) continue;
+      double best = 1e300;
+      auto consider = [&](const Vec2& point) {
+        for (const Vec2& q : anchors[a]) best = std::min(best, (point - q).norm());
+      };
+      for (std::size_t k = 0; k < pts.size(); k += 4) consider(pts[k]);
+      consider(pts.back());
+      if (best <= radius_m) near.push_back({best, si});
+    }
+    const std::size_t keep = std::min(near.size(), budget);
+    std::partial_sort(near.begin(), near.begin() + static_cast<long>(keep), near.end());
+    for (std::size_t k = 0; k < keep; ++k) ranked[a].push_back(near[k].second);
+  }
+  std::vector<int> out;
+  std::vector<std::uint8_t> taken(segments.size(), 0);
+  for (std::size_t depth = 0; out.size() < budget; ++depth) {
+    bool any = false;
+    for (std::size_t a = 0; a < ranked.size() && out.size() < budget; ++a) {
+      if (depth >= ranked[a].size()) continue;
+      any = true;
+      const int si = ranked[a][depth];
+      if (!taken[si]) taken[si] = 1, out.push_back(si);
+    }
+    if (!any) break;
+  }
+  return out;
+}
+
+std::vector<int> select_segments(MapSelection selection, std::span<const MapSegment> segments,
+                                 std::span<const std::vector<Vec2>> anchors, double radius_m, int max_segments) {
+  IMAPSIM_CHECK(!anchors.empty() && !anchors[0].empty(), "select_segments: no anchor for the centre agent");
+  if (selection == MapSelection::kCentre) return nearest_segments(segments, anchors[0][0], radius_m, max_segments);
+  return segments_near_agents(segments, anchors, radius_m, max_segments);
 }
 
 void put_map(const Scenario& sc, std::span<const MapSegment> segments, std::span<const int> chosen,

@@ -10,6 +10,8 @@
 // the centre first, then the nearest others; map segments are pieces of at most P points of the
 // road polylines, nearest to the centre first.
 #include <cstdint>
+#include <optional>
+#include <string_view>
 #include <span>
 #include <vector>
 
@@ -26,6 +28,8 @@ struct MapSegment {
   int polyline = 0;            // index in RoadGraph::polylines()
   std::vector<Vec2> points_m;  // scene frame
   std::vector<Vec2> dir;
+  Vec2 centre_m;               // a circle holding every point (bounding-box centre)
+  double radius_m = 0.0;
 };
 
 // Cuts every polyline of `graph` into segments (done once per scene).
@@ -54,6 +58,30 @@ void put_attributes(const Track& tr, float* out);
 // nearest first (ties by index), at most max_segments.
 std::vector<int> nearest_segments(std::span<const MapSegment> segments, Vec2 centre_m, double radius_m,
                                   int max_segments);
+
+// How a window spends its map budget. kCentre: the segments nearest the centre agent (the
+// paper's ego-centred map; the models trained before the local architecture). kAgents: spread
+// over every window agent (segments_near_agents), so the others' futures are covered too
+// (issue 11: with kCentre half of the moving others end 3 s more than 2 m from every lane).
+enum class MapSelection { kCentre, kAgents };
+std::string_view to_string(MapSelection m);
+std::optional<MapSelection> parse_map_selection(std::string_view name);
+
+// Anchor points of an agent for segments_near_agents: its position and where constant speed and
+// heading take it after 1.5 s and 3 s.
+std::vector<Vec2> path_anchors(Vec2 position_m, double heading_rad, double speed_mps);
+
+// For every agent (anchors[a]: its anchor points), the segments ranked by distance to its
+// anchors (within radius_m), then taken round-robin over the agents, anchors[0] first, skipping
+// repeats, up to max_segments. Distances use every 4th point of a segment and its last one.
+std::vector<int> segments_near_agents(std::span<const MapSegment> segments,
+                                      std::span<const std::vector<Vec2>> anchors, double radius_m,
+                                      int max_segments);
+
+// The segments a window uses: nearest_segments around anchors[0][0] for kCentre,
+// segments_near_agents for kAgents.
+std::vector<int> select_segments(MapSelection selection, std::span<const MapSegment> segments,
+                                 std::span<const std::vector<Vec2>> anchors, double radius_m, int max_segments);
 
 // Writes the chosen segments' point features (in `frame`, traffic lights as recorded at
 // light_step) to points [L, P, kMapPointDim] and pmask [L, P]: row li is segments[chosen[li]].

@@ -160,7 +160,9 @@ void ImapController::anchor(const WorldView& world, int t) {
 
   auto points = torch::zeros({1, l, p, kMapPointDim});
   auto pmask = torch::zeros({1, l, p});
-  const auto chosen = nearest_segments(segments_, positions[centre], w.map_radius_m, w.max_polylines);
+  std::vector<std::vector<Vec2>> anchors;
+  for (int i : slots_) anchors.push_back(path_anchors(positions[i], now.agents[i].heading_rad(), now.agents[i].speed_mps));
+  const auto chosen = select_segments(w.map_selection, segments_, anchors, w.map_radius_m, w.max_polylines);
   put_map(sc, segments_, chosen, frame_, t, static_cast<int>(p), points.data_ptr<float>(), pmask.data_ptr<float>());
   map_ = net_->encode_map(points, pmask);
 

@@ -41,6 +41,14 @@ inline constexpr int kNumLightClasses = 4;
 // Map point features: [x_m, y_m, ux, uy, light one-hot (4), road type one-hot (7)].
 inline constexpr int kMapPointDim = 4 + kNumLightClasses + kNumRoadTypes;
 static_assert(kMapPointDim == 15);
+// Local InterGNN edge features of agent j seen from agent i (receiver frame):
+// [dx g / 10, dy g / 10, relative velocity x / 10, y / 10, cos, sin of the relative heading,
+//  exp(-d / 10), ahead-in-lane] with g = 1 / (1 + d / 20), which bounds the offsets at 2, and
+// ahead-in-lane = exp(-dy^2 / 4) exp(-dx / 20) for dx > 0 (0 behind).
+inline constexpr int kEdgeFeatureDim = 8;
+// Local MapAttention geometry of segment l for agent i, from the segment's nearest point q and
+// its direction u in the agent's frame: [tanh(qx / 20), tanh(qy / 5), ux, uy, exp(-|q| / 5)].
+inline constexpr int kMapGeometryDim = 5;
 
 struct ImapConfig {
   Variant variant = Variant::kMap;
@@ -56,6 +64,17 @@ struct ImapConfig {
   double speed_scale_mps = 10.0;
   double size_scale_m = 5.0;
   double init_log_std = -1.0;  // of the Gaussian before squashing (sampling mode only)
+  // The local architecture (DESIGN section 4, "where the paper is silent"; ARCHITECTURE in
+  // agents/imap/README.md): InterGNN edges in the receiver's frame (offset, relative velocity
+  // and heading, bounded distance features) aggregated by attention with a distance prior and
+  // no self loop; a learnt distance prior per IntentAttention head; MapAttention over
+  // agent-relative geometry (the nearest point of each segment in the agent's frame, its lane
+  // direction) with a distance prior; and the No Interact. encoder as a skip path in every
+  // variant, so each interaction variant contains No Interact. exactly (the interaction
+  // outputs are added to it). false: the paper's letter, as the first shipped models.
+  bool local = false;
+  double agent_prior_m = 10.0;  // distance prior of the InterGNN aggregation and intent heads
+  double map_prior_m = 5.0;     // distance prior of MapAttention
   DynamicsConfig dynamics;     // action bounds and dt of the unicycle the policy drives
 };
 
@@ -65,6 +84,20 @@ struct MapEncoding {
   torch::Tensor mask;       // [B, L] float
   // MapAttention keys and values, projected once per scene (not once per policy step).
   torch::Tensor key, value;  // [B, L, embed]
+  // Local architecture only: the raw points (policy frame, metres), their unit directions and
+  // validity, for the agent-relative geometry of every step.
+  torch::Tensor points, dirs;  // [B, L, P, 2]
+  torch::Tensor point_mask;    // [B, L, P]
+  torch::Tensor points_xy;     // points as contiguous float32, for the nearest-point search
+};
+
+// Diagnostics of the local MapAttention, accumulated while a pointer is set (evaluation only).
+struct AttentionStats {
+  double map_entropy = 0.0;          // sum over counted agents of the attention entropy (nats)
+  double map_uniform_entropy = 0.0;  // sum of log(number of valid segments): the uniform limit
+  double map_top_weight = 0.0;       // sum of the largest weight
+  double map_top_within_2m = 0.0;    // count whose top segment has a point within 2 m of the agent
+  long map_agents = 0;               // moving vehicles counted (present, > 1 m/s)
 };
 
 struct PolicyStep {
@@ -108,11 +141,34 @@ class ImapNetImpl : public torch::nn::Module {
 
   torch::Tensor zero_hidden(long batch, long agents) const;
 
+  // While set, each local MapAttention evaluation adds its statistics here (no gradient).
+  void set_attention_stats(AttentionStats* stats) { stats_ = stats; }
+
  private:
+  struct PairGeometry {
+    torch::Tensor features;  // [B, i, j, kEdgeFeatureDim] agent j seen from agent i
+    torch::Tensor distance;  // [B, i, j] metres
+    torch::Tensor neighbour; // [B, i, j] 1 where j != i and both are present
+  };
+  // Flat row index into points.view({-1, 2}) of each (b, agent, segment)'s nearest valid point.
+  torch::Tensor nearest_point_rows(const MapEncoding& map, const torch::Tensor& states) const;
+  PairGeometry pair_geometry(const torch::Tensor& states, const torch::Tensor& mask) const;
+  torch::Tensor local_inter_gnn(const torch::Tensor& feats, const PairGeometry& geo);
+  torch::Tensor local_map_attention(const torch::Tensor& query, const torch::Tensor& states,
+                                    const torch::Tensor& mask, const MapEncoding& map);
+  void record_map_stats(const torch::Tensor& weights, const torch::Tensor& distance, const torch::Tensor& states,
+                        const torch::Tensor& mask, const torch::Tensor& segment_mask);
+  torch::Tensor local_input(const torch::Tensor& s, const torch::Tensor& feats, const torch::Tensor& mask,
+                            const torch::Tensor& hidden, const MapEncoding& map);
+
   torch::Tensor agent_features(const torch::Tensor& states, const torch::Tensor& attr) const;
+  torch::Tensor damped_edge_update(const torch::Tensor& n, const torch::Tensor& e);
+  torch::Tensor node_messages(const torch::Tensor& n, const torch::Tensor& e);
   torch::Tensor inter_gnn(const torch::Tensor& states, const torch::Tensor& feats,
                           const torch::Tensor& mask);
-  torch::Tensor intent_attention(const torch::Tensor& hidden, const torch::Tensor& mask);
+  // distance [B, A, A] (local architecture): adds each head's distance prior to its logits.
+  torch::Tensor intent_attention(const torch::Tensor& hidden, const torch::Tensor& mask,
+                                 const torch::Tensor& distance = {});
   torch::Tensor map_attention(const torch::Tensor& query, const MapEncoding& map);
 
   ImapConfig config_;
@@ -128,6 +184,11 @@ class ImapNetImpl : public torch::nn::Module {
   torch::nn::LayerNorm sub_ln1_{nullptr}, sub_ln2_{nullptr}, sub_ln3_{nullptr};
   torch::nn::Linear global_qkv_{nullptr};
   torch::nn::Linear map_q_{nullptr}, map_k_{nullptr}, map_v_{nullptr};
+  // Local architecture: edge attention score, intent distance priors, map geometry terms.
+  torch::nn::Linear edge_score_{nullptr};
+  torch::Tensor intent_prior_;  // [heads]; prior slope softplus(intent_prior_) per agent_prior_m
+  torch::nn::Linear map_geo1_{nullptr}, map_geo2_{nullptr}, map_geo_value_{nullptr};
+  AttentionStats* stats_ = nullptr;
   // Recurrent policy
   torch::nn::GRUCell gru_{nullptr};
   torch::nn::Linear head1_{nullptr}, head2_{nullptr}, head3_{nullptr};

@@ -58,7 +58,8 @@ void load_model_parameters(const fs::path& path, torch::nn::Module& module, torc
 json window_header_json(const WindowConfig& w) {
   json j = {{"history_steps", w.history_steps}, {"horizon", w.horizon}, {"max_agents", w.max_agents},
             {"agent_radius_m", w.agent_radius_m}, {"max_polylines", w.max_polylines},
-            {"points_per_segment", w.points_per_segment}, {"map_radius_m", w.map_radius_m}};
+            {"points_per_segment", w.points_per_segment}, {"map_radius_m", w.map_radius_m},
+            {"map_selection", std::string(to_string(w.map_selection))}};
   return j;
 }
 
@@ -110,6 +111,11 @@ void ModelHeaderReader::need(const char* obj, const char* key, double& out) cons
   read(object(obj), key, std::string(obj) + ".", out);
 }
 
+bool ModelHeaderReader::has(const char* key) const { return j_.is_object() && j_.contains(key); }
+bool ModelHeaderReader::has(const char* obj, const char* key) const {
+  return has(obj) && j_.at(obj).is_object() && j_.at(obj).contains(key);
+}
+
 void ModelHeaderReader::need_format(const char* expected) const {
   std::string format;
   need("format", format);
@@ -122,6 +128,13 @@ void ModelHeaderReader::window(WindowConfig* w) const {
   need("window", "max_polylines", w->max_polylines);
   need("window", "points_per_segment", w->points_per_segment);
   need("window", "map_radius_m", w->map_radius_m);
+  w->map_selection = MapSelection::kCentre;  // models written before the field existed
+  if (has("window", "map_selection")) {
+    const json& v = j_.at("window").at("map_selection");
+    const auto m = v.is_string() ? parse_map_selection(v.get<std::string>()) : std::nullopt;
+    if (!m) IMAPSIM_FAIL(where_, ": model header 'window.map_selection' is not \"centre\" or \"agents\": ", v.dump());
+    w->map_selection = *m;
+  }
 }
 
 std::string ModelHeaderReader::record() const {

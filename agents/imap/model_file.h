@@ -56,6 +56,10 @@ class ModelHeaderReader {
   void need(const char* object, const char* key, int& out) const;
   void need(const char* object, const char* key, double& out) const;
 
+  // Whether the header has `key` (fields added after the first models are optional).
+  bool has(const char* key) const;
+  bool has(const char* object, const char* key) const;
+
   // Throws Error unless "format" is `expected` (the message quotes both).
   void need_format(const char* expected) const;
   // The "window" object into *window.

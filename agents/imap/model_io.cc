@@ -19,6 +19,8 @@ std::string header_json(const ImapConfig& c, const WindowConfig& w, const std::s
   j["position_scale_m"] = c.position_scale_m, j["edge_scale_m"] = c.edge_scale_m;
   j["speed_scale_mps"] = c.speed_scale_mps, j["size_scale_m"] = c.size_scale_m;
   j["init_log_std"] = c.init_log_std;
+  j["architecture"] = c.local ? "local" : "paper";
+  if (c.local) j["agent_prior_m"] = c.agent_prior_m, j["map_prior_m"] = c.map_prior_m;
   j["dynamics"] = {{"dt_s", c.dynamics.dt_s}, {"max_accel_mps2", c.dynamics.max_accel_mps2},
                    {"max_yaw_rate_radps", c.dynamics.max_yaw_rate_radps},
                    {"min_speed_mps", c.dynamics.min_speed_mps}};
@@ -40,6 +42,12 @@ void parse_header_json(const std::string& text, const std::string& where, ImapCo
   h.need("damping", c->damping), h.need("position_scale_m", c->position_scale_m);
   h.need("edge_scale_m", c->edge_scale_m), h.need("speed_scale_mps", c->speed_scale_mps);
   h.need("size_scale_m", c->size_scale_m), h.need("init_log_std", c->init_log_std);
+  std::string architecture = "paper";  // models written before the field existed
+  if (h.has("architecture")) h.need("architecture", architecture);
+  if (architecture != "paper" && architecture != "local")
+    IMAPSIM_FAIL(where, ": model header 'architecture' is '", architecture, "', expected 'paper' or 'local'");
+  c->local = architecture == "local";
+  if (c->local) h.need("agent_prior_m", c->agent_prior_m), h.need("map_prior_m", c->map_prior_m);
   h.need("dynamics", "dt_s", c->dynamics.dt_s), h.need("dynamics", "max_accel_mps2", c->dynamics.max_accel_mps2);
   h.need("dynamics", "max_yaw_rate_radps", c->dynamics.max_yaw_rate_radps);
   h.need("dynamics", "min_speed_mps", c->dynamics.min_speed_mps);

@@ -38,6 +38,8 @@ HistoryEncoding repeat_encoding(const HistoryEncoding& e, long n) {
   r.attr = rep(e.attr);
   r.map.embedding = rep(e.map.embedding), r.map.mask = rep(e.map.mask);
   r.map.key = rep(e.map.key), r.map.value = rep(e.map.value);
+  r.map.points = rep(e.map.points), r.map.dirs = rep(e.map.dirs), r.map.point_mask = rep(e.map.point_mask);
+  r.map.points_xy = rep(e.map.points_xy);
   return r;
 }
 

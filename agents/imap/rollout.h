@@ -18,6 +18,9 @@ struct SceneTensors {
   torch::Tensor attr;        // [B, A, kAgentAttrDim]
   torch::Tensor map_points;  // [B, L, P, kMapPointDim]
   torch::Tensor map_mask;    // [B, L, P] float 0/1
+  // Training only (AugmentConfig::force_probability): [B, A] 1 where the agent is teacher-forced
+  // along states[:, :, current + 1 ..] during the rollout; undefined when nobody is.
+  torch::Tensor forced;
 };
 
 // State after teacher-forced history encoding: everything a rollout starts from.

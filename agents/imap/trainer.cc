@@ -52,18 +52,68 @@ struct Forward {
   torch::Tensor valid;   // [B, A, H] (present at t0 and valid at the step)
 };
 
-Forward forward(ImapNet& net, const SceneTensors& batch, const WindowConfig& w, double delta, double hw) {
+struct LossTerms {
+  double huber_delta = 1.0, heading_weight = 1.0, moving_weight = 1.0, collision_weight = 0.0;
+};
+
+Forward forward(ImapNet& net, const SceneTensors& batch, const WindowConfig& w, const LossTerms& lt) {
   const int current = w.history_steps;
   auto enc = encode_history(net, batch, current, w.history_steps);
   RolloutOptions opt;
   opt.horizon = w.horizon;
+  const bool forcing = batch.forced.defined();
+  if (forcing) {
+    opt.forced_mask = batch.forced * enc.mask;
+    opt.forced_states = batch.states.narrow(2, current + 1, w.horizon);
+  }
   auto res = rollout(net, enc, opt);
   Forward f;
   f.pred = res.states;
   f.target = batch.states.narrow(2, current + 1, w.horizon);
   f.valid = batch.valid.narrow(2, current + 1, w.horizon) * enc.mask.unsqueeze(-1);
-  f.loss = imitation_loss(f.pred, f.target, f.valid, delta, hw);
+  if (forcing) f.valid = f.valid * (1.0 - batch.forced).unsqueeze(-1);  // no loss on given agents
+  if (lt.moving_weight != 1.0) {
+    auto moving = (enc.state0.select(-1, kSpeed) > 1.0).to(f.pred.scalar_type());
+    auto weight = 1.0 + (lt.moving_weight - 1.0) * moving;
+    f.loss = weighted_imitation_loss(f.pred, f.target, f.valid, weight, lt.huber_delta, lt.heading_weight);
+  } else {
+    f.loss = imitation_loss(f.pred, f.target, f.valid, lt.huber_delta, lt.heading_weight);
+  }
+  if (lt.collision_weight > 0.0)
+    f.loss = f.loss + lt.collision_weight * collision_loss(f.pred, batch.attr, enc.mask, batch.forced, enc.state0);
   return f;
+}
+
+LossTerms loss_terms(const TrainConfig& c) {
+  return {c.huber_delta, c.heading_weight, c.moving_weight, c.collision_weight};
+}
+
+// Per circle pair overlap [B, i, j, (H,) 3, 3] -> squared depth summed over the circle pairs.
+torch::Tensor circle_overlap(const torch::Tensor& s, const torch::Tensor& attr) {
+  // s [B, A, H, 5] -> centres [B, A, H, 3, 2]
+  auto length = attr.select(-1, 0), width = attr.select(-1, 1);
+  auto off = (0.5 * length - 0.5 * width).clamp_min(0.0).view({s.size(0), s.size(1), 1, 1});
+  auto k = torch::tensor({-1.0f, 0.0f, 1.0f}, s.options()).view({1, 1, 1, 3});
+  auto cx = s.select(-1, kX).unsqueeze(-1) + k * off * s.select(-1, kCos).unsqueeze(-1);
+  auto cy = s.select(-1, kY).unsqueeze(-1) + k * off * s.select(-1, kSin).unsqueeze(-1);
+  auto r = (0.4 * width).view({s.size(0), s.size(1), 1, 1});
+  // [B, i, j, H, 3 (i's circle), 3 (j's circle)]
+  auto dx = cx.unsqueeze(2).unsqueeze(-1) - cx.unsqueeze(1).unsqueeze(-2);
+  auto dy = cy.unsqueeze(2).unsqueeze(-1) - cy.unsqueeze(1).unsqueeze(-2);
+  auto d = (dx * dx + dy * dy + 1e-6).sqrt();
+  auto rr = r.unsqueeze(2).unsqueeze(-1) + r.unsqueeze(1).unsqueeze(-2);  // [B, i, j, 1, 1, 1]
+  return torch::relu(rr - d).pow(2).sum({-1, -2});                      // [B, i, j, H]
+}
+
+torch::Tensor collision_pair_mask(const torch::Tensor& attr, const torch::Tensor& present, const torch::Tensor& forced,
+                                  const torch::Tensor& start) {
+  const long a = attr.size(1);
+  auto solid = present * (1.0 - attr.select(-1, 2 + static_cast<int>(AgentType::kPedestrian)));
+  auto pair = solid.unsqueeze(2) * solid.unsqueeze(1) * (1.0 - torch::eye(a, attr.options()));
+  if (forced.defined()) pair = pair * (1.0 - forced.unsqueeze(2) * forced.unsqueeze(1));
+  torch::NoGradGuard no_grad;
+  auto at_start = circle_overlap(start.unsqueeze(2), attr).squeeze(-1);  // [B, i, j]
+  return pair * (at_start <= 0.0).to(attr.scalar_type());
 }
 
 // Linear warm-up over min(warmup_steps, total / 10) steps (short runs still decay), then cosine
@@ -93,14 +143,17 @@ std::string format_duration(double s) {
 
 const char* kCsvHeader =
     "epoch,step,train_loss,val_loss,val_ade_m,val_fde_m,val_agents,val_ade_moving_m,"
-    "val_fde_moving_m,cv_ade_moving_m,cv_fde_moving_m,val_moving,lr,seconds";
+    "val_fde_moving_m,cv_ade_moving_m,cv_fde_moving_m,val_moving,lr,seconds,val_collision_rate,"
+    "map_entropy,map_uniform_entropy,map_top_weight,map_top_within_2m";
 
 std::string csv_row(const EpochRecord& r) {
   std::ostringstream o;
   o << std::setprecision(6) << r.epoch << ',' << r.step << ',' << r.train_loss << ',' << r.val.loss << ','
     << r.val.ade_m << ',' << r.val.fde_m << ',' << r.val.agents << ',' << r.val.ade_moving_m << ','
     << r.val.fde_moving_m << ',' << r.val.cv_ade_moving_m << ',' << r.val.cv_fde_moving_m << ','
-    << r.val.moving << ',' << r.lr << ',' << std::setprecision(4) << r.seconds;
+    << r.val.moving << ',' << r.lr << ',' << std::setprecision(4) << r.seconds << ',' << r.val.collision_rate
+    << ',' << r.val.map_entropy << ',' << r.val.map_uniform_entropy << ',' << r.val.map_top_weight << ','
+    << r.val.map_top_within_2m;
   return o.str();
 }
 
@@ -110,7 +163,9 @@ json to_json(const EpochRecord& r) {
           {"val_fde_m", r.val.fde_m}, {"val_agents", r.val.agents},
           {"val_ade_moving_m", r.val.ade_moving_m}, {"val_fde_moving_m", r.val.fde_moving_m},
           {"cv_ade_moving_m", r.val.cv_ade_moving_m}, {"cv_fde_moving_m", r.val.cv_fde_moving_m},
-          {"val_moving", r.val.moving}};
+          {"val_moving", r.val.moving}, {"val_collision_rate", r.val.collision_rate},
+          {"map_entropy", r.val.map_entropy}, {"map_uniform_entropy", r.val.map_uniform_entropy},
+          {"map_top_weight", r.val.map_top_weight}, {"map_top_within_2m", r.val.map_top_within_2m}};
 }
 
 EpochRecord from_json(const json& j) {
@@ -125,6 +180,13 @@ EpochRecord from_json(const json& j) {
   r.val.cv_ade_moving_m = j.at("cv_ade_moving_m").get<double>();
   r.val.cv_fde_moving_m = j.at("cv_fde_moving_m").get<double>();
   r.val.moving = j.at("val_moving").get<long>();
+  // Fields added with the local architecture; older checkpoints lack them.
+  auto optional = [&](const char* key, double& out) {
+    if (j.contains(key)) out = j.at(key).get<double>();
+  };
+  optional("val_collision_rate", r.val.collision_rate), optional("map_entropy", r.val.map_entropy);
+  optional("map_uniform_entropy", r.val.map_uniform_entropy), optional("map_top_weight", r.val.map_top_weight);
+  optional("map_top_within_2m", r.val.map_top_within_2m);
   return r;
 }
 
@@ -155,6 +217,24 @@ torch::Tensor imitation_loss(const torch::Tensor& pred, const torch::Tensor& tar
   auto per = huber(d, delta).sum(-1) + hw * huber(heading_error(pred, target), delta);
   auto masked = torch::where(valid > 0.5, per, torch::zeros_like(per));
   return masked.sum() / valid.sum().clamp_min(1.0);
+}
+
+torch::Tensor weighted_imitation_loss(const torch::Tensor& pred, const torch::Tensor& target,
+                                      const torch::Tensor& valid, const torch::Tensor& agent_weight, double delta,
+                                      double hw) {
+  auto d = pred.narrow(-1, 0, 2) - target.narrow(-1, 0, 2);
+  auto per = huber(d, delta).sum(-1) + hw * huber(heading_error(pred, target), delta);
+  auto w = torch::where(valid > 0.5, agent_weight.unsqueeze(-1).expand_as(valid), torch::zeros_like(valid));
+  auto masked = torch::where(valid > 0.5, per, torch::zeros_like(per));
+  return (masked * w).sum() / w.sum().clamp_min(1e-6);
+}
+
+torch::Tensor collision_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
+                             const torch::Tensor& forced, const torch::Tensor& start) {
+  auto pen = circle_overlap(states, attr);                                  // [B, i, j, H]
+  auto pair = collision_pair_mask(attr, present, forced, start).unsqueeze(-1);
+  // Each unordered pair appears twice (i, j) and (j, i): halve.
+  return 0.5 * (pen * pair).sum() / (present.sum() * states.size(2)).clamp_min(1.0);
 }
 
 void PredictionMetrics::add(const SceneTensors& batch, const torch::Tensor& pred_xy, const torch::Tensor& v,
@@ -202,15 +282,41 @@ EvalStats PredictionMetrics::result() const {
 EvalStats evaluate(ImapNet& net, const WindowDataset& data, int batch_size, double delta, double hw) {
   torch::NoGradGuard no_grad;
   PredictionMetrics metrics(data.config(), net->config().dynamics.dt_s);
+  AttentionStats attention;
+  net->set_attention_stats(&attention);
+  double colliding = 0.0, vehicles = 0.0;
   std::vector<std::size_t> idx;
-  for (std::size_t start = 0; start < data.size(); start += batch_size) {
-    idx.clear();
-    for (std::size_t i = start; i < std::min(data.size(), start + batch_size); ++i) idx.push_back(i);
-    const SceneTensors batch = data.batch(idx);
-    const Forward f = forward(net, batch, data.config(), delta, hw);
-    metrics.add(batch, f.pred.narrow(-1, 0, 2), f.valid, f.loss.item<double>());
+  LossTerms lt;
+  lt.huber_delta = delta, lt.heading_weight = hw;
+  try {
+    for (std::size_t start = 0; start < data.size(); start += batch_size) {
+      idx.clear();
+      for (std::size_t i = start; i < std::min(data.size(), start + batch_size); ++i) idx.push_back(i);
+      const SceneTensors batch = data.batch(idx);
+      const Forward f = forward(net, batch, data.config(), lt);
+      metrics.add(batch, f.pred.narrow(-1, 0, 2), f.valid, f.loss.item<double>());
+      const int current = data.config().history_steps;
+      auto present = batch.valid.select(2, current);
+      auto start_states = batch.states.select(2, current);
+      auto pair = collision_pair_mask(batch.attr, present, torch::Tensor(), start_states);
+      auto hit = ((circle_overlap(f.pred, batch.attr) * pair.unsqueeze(-1)).sum({2, 3}) > 0.0);  // [B, A]
+      auto solid = present * (1.0 - batch.attr.select(-1, 2 + static_cast<int>(AgentType::kPedestrian)));
+      colliding += (hit.to(solid.scalar_type()) * solid).sum().item<double>();
+      vehicles += solid.sum().item<double>();
+    }
+  } catch (...) {
+    net->set_attention_stats(nullptr);
+    throw;
   }
-  return metrics.result();
+  net->set_attention_stats(nullptr);
+  EvalStats st = metrics.result();
+  st.collision_rate = vehicles > 0 ? colliding / vehicles : 0.0;
+  if (attention.map_agents > 0) {
+    const double n = static_cast<double>(attention.map_agents);
+    st.map_entropy = attention.map_entropy / n, st.map_uniform_entropy = attention.map_uniform_entropy / n;
+    st.map_top_weight = attention.map_top_weight / n, st.map_top_within_2m = attention.map_top_within_2m / n;
+  }
+  return st;
 }
 
 void check_train_inputs(const TrainConfig& c, const WindowDataset& train, const WindowDataset& val) {
@@ -240,9 +346,7 @@ TrainResult train_imap(const TrainConfig& config, const WindowDataset& train, co
   ImapNet& net = result.net;
   TrainHooks hooks;
   hooks.module = net.ptr().get();
-  hooks.loss = [&](const SceneTensors& batch) {
-    return forward(net, batch, c.window, c.huber_delta, c.heading_weight).loss;
-  };
+  hooks.loss = [&](const SceneTensors& batch) { return forward(net, batch, c.window, loss_terms(c)).loss; };
   hooks.evaluate = [&](const WindowDataset& data, int batch_size) {
     return evaluate(net, data, batch_size, c.huber_delta, c.heading_weight);
   };
@@ -338,9 +442,10 @@ TrainHistory run_training(const TrainConfig& c, const TrainHooks& hooks, const W
     rec.val = hooks.evaluate(val, c.batch_size);
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count();
     result.epochs.push_back(rec);
-    const bool best = rec.val.fde_m < best_fde;
+    const double score = c.select_on_moving ? rec.val.fde_moving_m : rec.val.fde_m;
+    const bool best = score < best_fde;
     if (best) {
-      best_fde = rec.val.fde_m, result.best_epoch = epoch;
+      best_fde = score, result.best_epoch = epoch;
       json record = json::parse(c.record_json.empty() ? "{}" : c.record_json);
       record["epoch"] = epoch, record["seed"] = c.seed;
       double train_seconds = 0.0;  // over every epoch so far, resumed ones included
@@ -376,7 +481,11 @@ TrainHistory run_training(const TrainConfig& c, const TrainHooks& hooks, const W
            << " val loss " << rec.val.loss << " ADE " << rec.val.ade_m << " FDE " << rec.val.fde_m
            << " | moving vehicles (" << rec.val.moving << ") ADE " << rec.val.ade_moving_m << " FDE "
            << rec.val.fde_moving_m << " (CV " << rec.val.cv_ade_moving_m << " / " << rec.val.cv_fde_moving_m
-           << ") " << format_duration(rec.seconds) << (best ? " *best" : "") << " ETA "
+           << ") collide " << rec.val.collision_rate;
+      if (rec.val.map_uniform_entropy > 0)
+        *log << " | map attention entropy " << rec.val.map_entropy << " (uniform " << rec.val.map_uniform_entropy
+             << ") top " << rec.val.map_top_weight << " within 2 m " << rec.val.map_top_within_2m;
+      *log << " " << format_duration(rec.seconds) << (best ? " *best" : "") << " ETA "
            << format_duration(elapsed / done * (c.epochs - epoch)) << std::endl;
     }
     if (c.stop_after_epoch > 0 && epoch >= c.stop_after_epoch) break;

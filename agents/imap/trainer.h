@@ -31,6 +31,14 @@ struct TrainConfig {
   double clip_norm = 1.0;
   double huber_delta = 1.0;  // metres for positions, radians for heading
   double heading_weight = 1.0;
+  // Reaction training (DESIGN section 4, issue 11; the forcing itself is drawn by the dataset,
+  // AugmentConfig::force_probability). Weight of agents moving at t0 (> 1 m/s) in the imitation
+  // loss, parked ones 1 (62% of window agents are parked); weight of the soft overlap penalty
+  // between rollout vehicles (collision_loss); selection of the kept epoch on moving vehicles'
+  // val FDE instead of all agents'.
+  double moving_weight = 1.0;
+  double collision_weight = 0.0;
+  bool select_on_moving = false;
   std::uint64_t seed = 0;
   int threads = 1;           // torch intra-op threads (DESIGN: one was fastest)
   std::filesystem::path out;                   // best model; also out.ckpt and out.csv
@@ -49,6 +57,12 @@ struct EvalStats {
   double ade_moving_m = 0.0, fde_moving_m = 0.0;  // vehicles valid over the whole window, > 1 m/s at t0
   double cv_ade_moving_m = 0.0, cv_fde_moving_m = 0.0;  // constant speed and heading, same agents
   long moving = 0;
+  // Rolled-out vehicles that overlap another vehicle at some step (pairs overlapping in the log
+  // at t0 excepted), over vehicles present at t0: the IMAP evaluation only (0 elsewhere).
+  double collision_rate = 0.0;
+  // Local MapAttention on moving vehicles, means over agent-steps (AttentionStats); 0 when the
+  // model has none.
+  double map_entropy = 0.0, map_uniform_entropy = 0.0, map_top_weight = 0.0, map_top_within_2m = 0.0;
 };
 
 struct EpochRecord {
@@ -70,6 +84,21 @@ struct TrainResult {
 // heading_weight * Huber(wrapped heading error). pred/target [B, A, H, 5], valid [B, A, H].
 torch::Tensor imitation_loss(const torch::Tensor& pred, const torch::Tensor& target,
                              const torch::Tensor& valid, double huber_delta, double heading_weight);
+
+// Imitation loss with a per-agent weight [B, A] (the moving-agent weighting): sum of weight *
+// per-sample loss over valid samples, divided by the sum of the weights of the valid samples.
+torch::Tensor weighted_imitation_loss(const torch::Tensor& pred, const torch::Tensor& target,
+                                      const torch::Tensor& valid, const torch::Tensor& agent_weight,
+                                      double huber_delta, double heading_weight);
+
+// Soft overlap penalty of rolled-out vehicles (pedestrians excepted): each vehicle is three
+// circles of radius 0.4 width along its length; the penalty is the squared overlap depth of
+// every circle pair of two different agents, summed over pairs and steps and divided by the
+// number of present agent-steps. Pairs already overlapping in the log at t0 (annotation noise,
+// parked rows) and pairs of two forced agents are left out. states [B, A, H, 5], attr
+// [B, A, kAgentAttrDim], present [B, A], forced [B, A] or undefined, start [B, A, 5] (t0).
+torch::Tensor collision_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
+                             const torch::Tensor& forced, const torch::Tensor& start);
 
 // Rolls out every window of `data` (no augmentation, mean actions) and measures it.
 EvalStats evaluate(ImapNet& net, const WindowDataset& data, int batch_size, double huber_delta = 1.0,

@@ -31,10 +31,17 @@ Inputs random_inputs(long b, long a, long l, long p, std::uint64_t seed) {
   return in;
 }
 
-ImapNet make_net(Variant v) {
+// Every test of ImapVariants runs on the paper's architecture and on the local one.
+struct ModelKind {
+  Variant variant;
+  bool local;
+};
+
+ImapNet make_net(ModelKind kind) {
   torch::manual_seed(3);
   ImapConfig c;
-  c.variant = v;
+  c.variant = kind.variant;
+  c.local = kind.local;
   ImapNet net(c);
   net->eval();
   return net;
@@ -46,7 +53,7 @@ PolicyStep run(ImapNet& net, const Inputs& in) {
   return net->step(in.states, in.attr, in.mask, in.hidden, map);
 }
 
-class ImapVariants : public ::testing::TestWithParam<Variant> {};
+class ImapVariants : public ::testing::TestWithParam<ModelKind> {};
 
 TEST_P(ImapVariants, ShapesAndActionsInsideBounds) {
   auto net = make_net(GetParam());
@@ -113,7 +120,7 @@ TEST_P(ImapVariants, OthersInfluenceEachOtherOnlyWithInteraction) {
   moved.states[0][3][0] += 3.0;  // move agent 3
   const auto a = run(net, in), b = run(net, moved);
   const bool same = torch::allclose(a.mu[0][0], b.mu[0][0], 1e-7, 1e-7);
-  EXPECT_EQ(same, GetParam() == Variant::kNoInteract);
+  EXPECT_EQ(same, GetParam().variant == Variant::kNoInteract);
 }
 
 TEST_P(ImapVariants, PaddedPolylinePointsAndPolylinesChangeNothing) {
@@ -130,7 +137,7 @@ TEST_P(ImapVariants, PaddedPolylinePointsAndPolylinesChangeNothing) {
   const auto a = run(net, in), b = run(net, garbage), c = run(net, more);
   EXPECT_TRUE(torch::allclose(a.mu, b.mu, kTol, kTol));
   EXPECT_TRUE(torch::allclose(a.mu, c.mu, kTol, kTol));
-  if (GetParam() == Variant::kMap) {  // the map matters for the full model
+  if (GetParam().variant == Variant::kMap) {  // the map matters for the full model
     Inputs other = in;
     other.points = in.points.clone();
     other.points.narrow(-1, 0, 2).add_(5.0);
@@ -139,8 +146,12 @@ TEST_P(ImapVariants, PaddedPolylinePointsAndPolylinesChangeNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ImapVariants,
-                         ::testing::Values(Variant::kNoInteract, Variant::kInteract, Variant::kMap),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         ::testing::Values(ModelKind{Variant::kNoInteract, false}, ModelKind{Variant::kInteract, false},
+                                           ModelKind{Variant::kMap, false}, ModelKind{Variant::kNoInteract, true},
+                                           ModelKind{Variant::kInteract, true}, ModelKind{Variant::kMap, true}),
+                         [](const auto& info) {
+                           return std::string(to_string(info.param.variant)) + (info.param.local ? "_local" : "");
+                         });
 
 TEST(ImapModel, ParsesVariantNames) {
   bool nlls = true;

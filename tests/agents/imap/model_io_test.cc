@@ -12,19 +12,26 @@ namespace {
 
 TEST(ModelIo, RoundTripRebuildsTheSameModel) {
   const auto dir = imapsim::testing::temp_dir();
+  for (bool local : {false, true})
   for (Variant v : {Variant::kNoInteract, Variant::kInteract, Variant::kMap}) {
     torch::manual_seed(5);
     ImapConfig c;
     c.variant = v;
+    c.local = local;
+    c.map_prior_m = 6.5;
     c.damping = 0.4;
     c.dynamics.max_accel_mps2 = 4.0;
     ImapNet net(c);
     WindowConfig w;
     w.max_agents = 12;
-    const auto path = dir / (std::string(to_string(v)) + ".pt");
+    w.map_selection = local ? MapSelection::kAgents : MapSelection::kCentre;
+    const auto path = dir / (std::string(to_string(v)) + (local ? "_local" : "") + ".pt");
     save_model(path, net, w, R"({"note": "test"})");
     auto m = load_model(path);
     EXPECT_EQ(m.config.variant, v);
+    EXPECT_EQ(m.config.local, local);
+    EXPECT_EQ(m.config.map_prior_m, local ? 6.5 : ImapConfig{}.map_prior_m);
+    EXPECT_EQ(m.window.map_selection, w.map_selection);
     EXPECT_EQ(m.config.damping, 0.4);
     EXPECT_EQ(m.config.dynamics.max_accel_mps2, 4.0);
     EXPECT_EQ(m.window.max_agents, 12);
@@ -42,6 +49,44 @@ TEST(ModelIo, RoundTripRebuildsTheSameModel) {
     auto b = m.net->step(s, attr, mask, h, m.net->encode_map(pts, pm));
     EXPECT_TRUE(torch::equal(a.mu, b.mu));
   }
+}
+
+// Model files written before the local architecture have no "architecture" and no
+// "window.map_selection": they are the paper's letter with the ego-centred map. Unknown values
+// are errors naming the field.
+TEST(ModelIo, HeadersWithoutTheArchitectureAreThePapersAndBadValuesAreErrors) {
+  ImapConfig c;
+  WindowConfig w;
+  auto header = nlohmann::json::parse(header_json(c, w, "{}"));
+  ASSERT_TRUE(header.contains("architecture"));
+  header.erase("architecture");
+  header["window"].erase("map_selection");
+  ImapConfig got;
+  got.local = true;
+  WindowConfig got_w;
+  got_w.map_selection = MapSelection::kAgents;
+  parse_header_json(header.dump(), "old.pt", &got, &got_w, nullptr);
+  EXPECT_FALSE(got.local);
+  EXPECT_EQ(got_w.map_selection, MapSelection::kCentre);
+  auto bad = header;
+  bad["architecture"] = "quantum";
+  EXPECT_THROW(
+      {
+        try {
+          parse_header_json(bad.dump(), "bad.pt", &got, &got_w, nullptr);
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find("bad.pt: model header 'architecture' is 'quantum'"), std::string::npos)
+              << e.what();
+          throw;
+        }
+      },
+      Error);
+  auto bad_w = header;
+  bad_w["window"]["map_selection"] = "everywhere";
+  EXPECT_THROW(parse_header_json(bad_w.dump(), "bad.pt", &got, &got_w, nullptr), Error);
+  auto local = header;
+  local["architecture"] = "local";  // a local header must carry its priors
+  EXPECT_THROW(parse_header_json(local.dump(), "bad.pt", &got, &got_w, nullptr), Error);
 }
 
 TEST(ModelIo, RejectsFilesThatAreNotModels) {

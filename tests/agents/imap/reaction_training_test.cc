@@ -1,0 +1,170 @@
+// Reaction training (issue 11): teacher-forced agents and the braking-leader curriculum drawn by
+// the dataset, the overlap penalty, the moving-agent weighting, per-agent map segments, and a
+// local-architecture training run through the shared loop.
+#include <gtest/gtest.h>
+
+#include "agents/imap/dataset.h"
+#include "agents/imap/torch_unicycle.h"
+#include "agents/imap/trainer.h"
+#include "tiny_scenes.h"
+
+namespace imapsim::imap {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TinyAgent;
+using testing::tiny_scene;
+
+WindowConfig window() {
+  WindowConfig w;
+  w.max_agents = 4;
+  w.max_polylines = 8;
+  w.points_per_segment = 5;
+  w.horizon = 20;
+  return w;
+}
+
+// A leader 15 m ahead of the ego in one lane, both at 12 m/s, and a parked car aside; the
+// parked car is valid only until step 20 (never forced: it lacks a full future). Window order
+// is nearest first: ego 0, parked car 1 (9.4 m away), leader 2.
+Scenario following_scene() {
+  return tiny_scene({{0, 0, 0, 12}, {15, 0, 0, 12}, {5, 8, 0, 0, 0, 0, AgentType::kVehicle, 0, 20}});
+}
+
+TEST(ReactionTraining, ForcesOnlyAgentsWithAFullFutureAndBrakesALeader) {
+  WindowDataset d({following_scene()}, window(), 10, 10);
+  AugmentConfig aug;
+  aug.force_probability = 1.0, aug.force_agent_probability = 1.0, aug.force_ego_probability = 0.0;
+  aug.brake_probability = 1.0;
+  std::mt19937_64 rng(3);
+  const std::size_t idx[] = {0};
+  const SceneTensors b = d.batch(idx, &rng, aug);
+  ASSERT_TRUE(b.forced.defined());
+  EXPECT_EQ(b.forced[0][0].item<float>(), 0.0f);  // the ego: force_ego_probability 0
+  EXPECT_EQ(b.forced[0][1].item<float>(), 0.0f);  // the parked car: no full future
+  EXPECT_EQ(b.forced[0][2].item<float>(), 1.0f);  // the leader
+  // The leader brakes along its (straight) path: speed falls by 2-5 m/s^2, positions slow down.
+  const int h = window().history_steps;
+  auto lead = b.states[0][2];
+  const double v0 = lead[h][kSpeed].item<double>(), v10 = lead[h + 10][kSpeed].item<double>();
+  EXPECT_NEAR(v0, 12.0, 1e-4);
+  EXPECT_GE(v0 - v10, 2.0 - 1e-4);
+  EXPECT_LE(v0 - v10, 5.0 + 1e-4);
+  const double moved = lead[h + 10][kX].item<double>() - lead[h][kX].item<double>();
+  EXPECT_NEAR(moved, 0.5 * (v0 + v10) * 1.0, 0.05);
+  EXPECT_NEAR(lead[h + 10][kY].item<double>(), 0.0, 1e-4);
+  // The ego's logged future catches up with the braked leader: those targets are cleared.
+  auto ego_valid = b.valid[0][0];
+  EXPECT_EQ(ego_valid[h + 1].item<float>(), 1.0f);  // 15 m apart at first
+  EXPECT_EQ(ego_valid[h + 20].item<float>(), 0.0f);
+  // Without rng (evaluation) nothing is forced.
+  EXPECT_FALSE(d.batch(idx).forced.defined());
+}
+
+TEST(ReactionTraining, CollisionLossPenalisesOverlapOnly) {
+  auto attr = torch::zeros({1, 2, kAgentAttrDim});
+  attr.select(-1, 0).fill_(4.5), attr.select(-1, 1).fill_(2.0);
+  attr.select(-1, 2 + static_cast<int>(AgentType::kVehicle)).fill_(1.0);
+  auto present = torch::ones({1, 2});
+  auto start = torch::zeros({1, 2, kStateDim});
+  start.select(-1, kCos).fill_(1.0);
+  start[0][1][kX] = 10.0;
+  auto states = start.unsqueeze(2).repeat({1, 1, 3, 1});  // [1, 2, 3, 5]
+  EXPECT_EQ(collision_loss(states, attr, present, {}, start).item<double>(), 0.0);
+  states[0][1][2][kX] = 3.0;  // overlapping at the last step
+  const double hit = collision_loss(states, attr, present, {}, start).item<double>();
+  EXPECT_GT(hit, 0.0);
+  // Pedestrians, absent agents and pairs overlapping in the log at t0 are not penalised.
+  auto ped = attr.clone();
+  ped[0][1].zero_(), ped[0][1][0] = 0.8, ped[0][1][1] = 0.8, ped[0][1][2 + static_cast<int>(AgentType::kPedestrian)] = 1;
+  EXPECT_EQ(collision_loss(states, ped, present, {}, start).item<double>(), 0.0);
+  EXPECT_EQ(collision_loss(states, attr, torch::tensor({{1.0f, 0.0f}}), {}, start).item<double>(), 0.0);
+  auto overlapping_start = start.clone();
+  overlapping_start[0][1][kX] = 3.0;
+  EXPECT_EQ(collision_loss(states, attr, present, {}, overlapping_start).item<double>(), 0.0);
+  EXPECT_EQ(collision_loss(states, attr, present, torch::ones({1, 2}), start).item<double>(), 0.0);  // both forced
+  // Deeper overlap costs more, and the gradient pushes the agents apart.
+  auto deeper = states.clone();
+  deeper[0][1][2][kX] = 1.0;
+  EXPECT_GT(collision_loss(deeper, attr, present, {}, start).item<double>(), hit);
+  auto x = states.clone().requires_grad_(true);
+  collision_loss(x, attr, present, {}, start).backward();
+  EXPECT_LT(x.grad()[0][1][2][kX].item<double>(), 0.0);  // agent 1 (in front) moving on lowers it
+  EXPECT_GT(x.grad()[0][0][2][kX].item<double>(), 0.0);  // agent 0 (behind) moving on raises it
+}
+
+TEST(ReactionTraining, WeightedImitationLossWeighsAgents) {
+  auto target = torch::zeros({1, 2, 3, kStateDim});
+  target.select(-1, kCos).fill_(1.0);
+  auto pred = target.clone();
+  pred[0][0].select(-1, kX).fill_(0.5);  // only agent 0 is off
+  auto valid = torch::ones({1, 2, 3});
+  const double equal = weighted_imitation_loss(pred, target, valid, torch::ones({1, 2}), 1.0, 1.0).item<double>();
+  EXPECT_NEAR(equal, imitation_loss(pred, target, valid, 1.0, 1.0).item<double>(), 1e-7);
+  const double heavy0 =
+      weighted_imitation_loss(pred, target, valid, torch::tensor({{3.0f, 1.0f}}), 1.0, 1.0).item<double>();
+  EXPECT_NEAR(heavy0, 0.125 * 3 / 4.0, 1e-6);  // Huber(0.5) = 0.125 on agent 0, weight 3 of 4
+  EXPECT_GT(heavy0, equal);
+}
+
+TEST(ReactionTraining, MapSegmentsNearEveryAgent) {
+  // A long lane along y = 0 for the ego, and a far agent at x = 200 on its own lane y = 50.
+  Scenario sc = tiny_scene({{0, 0, 0, 5}, {200, 50, 0, 5}});
+  Polyline near, far;
+  near.type = far.type = RoadType::kLane;
+  for (int k = 0; k <= 200; ++k) near.points_m.push_back({k * 0.5 - 50.0, 0.0});
+  for (int k = 0; k <= 40; ++k) far.points_m.push_back({180.0 + k * 0.5, 50.0});
+  sc.road_graph = RoadGraph({near, far});
+  const auto segments = split_map(sc.road_graph, 5);
+  const std::vector<std::vector<Vec2>> anchors = {path_anchors({0, 0}, 0.0, 5.0), path_anchors({200, 50}, 0.0, 5.0)};
+  const auto centre = select_segments(MapSelection::kCentre, segments, anchors, 1000.0, 4);
+  const auto agents = select_segments(MapSelection::kAgents, segments, anchors, 1000.0, 4);
+  auto on_far = [&](const std::vector<int>& chosen) {
+    int n = 0;
+    for (int si : chosen) n += segments[si].polyline == 1;
+    return n;
+  };
+  EXPECT_EQ(on_far(centre), 0);
+  EXPECT_EQ(on_far(agents), 2);  // round robin: two each
+  EXPECT_EQ(agents.size(), 4u);
+  EXPECT_EQ(agents[0], centre[0]);  // the centre agent's nearest comes first
+}
+
+TEST(ReactionTraining, LocalRecipeTrainsAndLogsMapAttention) {
+  const fs::path out = fs::temp_directory_path() / "imapsim_reaction_training" / "m.pt";
+  fs::remove_all(out.parent_path());
+  WindowConfig w = window();
+  w.map_selection = MapSelection::kAgents;
+  std::vector<Scenario> scenes;
+  for (double off : {0.0, 100.0, 200.0}) {
+    Scenario sc = tiny_scene({{0, 0, 0, 12}, {15, 0, 0, 10}, {5, 3.5, 0, 8}}, 91, off);
+    Polyline lane;
+    lane.type = RoadType::kLane;
+    for (int k = 0; k <= 400; ++k) lane.points_m.push_back({off - 10.0 + k * 0.5, 0.0});
+    sc.road_graph = RoadGraph({lane});
+    scenes.push_back(std::move(sc));
+  }
+  WindowDataset train(scenes, w, 10, 60, 5), val(scenes, w, 10, 10);
+  TrainConfig c;
+  c.model.variant = Variant::kMap;
+  c.model.local = true;
+  c.window = w;
+  c.augment.force_probability = 1.0, c.augment.brake_probability = 0.5;
+  c.moving_weight = 3.0, c.collision_weight = 5.0, c.select_on_moving = true;
+  c.epochs = 2, c.batch_size = 4, c.steps_per_epoch = 3, c.warmup_steps = 1, c.seed = 9;
+  c.out = out;
+  const TrainResult r = train_imap(c, train, val, nullptr);
+  ASSERT_EQ(r.epochs.size(), 2u);
+  for (const auto& e : r.epochs) {
+    EXPECT_TRUE(std::isfinite(e.train_loss));
+    EXPECT_GT(e.val.map_uniform_entropy, 0.0);  // logged per epoch
+    EXPECT_LE(e.val.map_entropy, e.val.map_uniform_entropy + 1e-9);
+  }
+  // The kept epoch is the one with the lowest moving-vehicle FDE.
+  const int best = r.epochs[0].val.fde_moving_m <= r.epochs[1].val.fde_moving_m ? 1 : 2;
+  EXPECT_EQ(r.best_epoch, best);
+  fs::remove_all(out.parent_path());
+}
+
+}  // namespace
+}  // namespace imapsim::imap
