@@ -20,8 +20,9 @@ target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11
 # imapsim render: the OSMesa renderer and the scene loader.
 target_link_libraries(imapsim PRIVATE imapsim_render imapsim_io)
 # imapsim train: the IMAP trainer (LibTorch, agents/imap).
-target_sources(imapsim PRIVATE cmd_train.cc cmd_eval.cc cmd_bench.cc)
-target_link_libraries(imapsim PRIVATE imapsim_imap imapsim_prediction_eval nlohmann_json::nlohmann_json)
+target_sources(imapsim PRIVATE cmd_train.cc cmd_eval.cc cmd_eval_closed_loop.cc cmd_bench.cc)
+target_link_libraries(imapsim PRIVATE imapsim_imap imapsim_prediction_eval imapsim_closed_loop_eval
+  nlohmann_json::nlohmann_json)
 imapsim_target_defaults(imapsim)
 # SAMPP baseline (agents/sampp) for train/eval, when that library is built.
 if(TARGET imapsim_sampp)

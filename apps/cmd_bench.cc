@@ -14,6 +14,10 @@
 // between them up to the first contact (negative = penetration at that step), the follower's
 // speed at the contact, and how often another agent hit the follower (log-replayed traffic
 // behind it does not brake), as a table and optionally as JSON.
+// The paired-leader probe (issue 11): each pair also runs 3 s with the leader accelerating at
+// --accel (2 m/s^2) instead; the distance between the follower's positions after 3 s in the two
+// episodes (median over pairs) says how much the follower's motion depends on its leader's.
+// A follower that ignores the leader (constant velocity, log replay) scores 0.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -53,6 +57,7 @@ struct Outcome {
   bool hit_by_other = false;   // the follower overlapped some other agent (log replay behind it, ...)
   double final_speed = 0;      // follower speed at the end
   double hit_speed = std::nan("");  // follower speed at the first contact
+  Vec2 at_3s{std::nan(""), std::nan("")};  // follower position 30 steps after the start
 };
 
 struct ProbeOptions {
@@ -63,6 +68,7 @@ struct ProbeOptions {
   int start_step = 10;
   int steps = 80;
   double decel = 4.0;
+  double accel = 2.0;  // the paired probe's accelerating leader
   double min_gap = 5.0, max_gap = 30.0, max_lateral = 2.0, max_heading = 0.3, min_speed = 1.0;
   int threads = 1;
   bool force = false;
@@ -102,20 +108,25 @@ ControllerSpec follower_spec(const std::string& type, const ProbeOptions& o) {
   return s;
 }
 
-Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follower_type, const ProbeOptions& o) {
+// leader_accel > 0: the leader accelerates at that rate for 30 steps instead of braking.
+Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follower_type, const ProbeOptions& o,
+                 double leader_accel = 0.0) {
   Scenario sc = scene;
   sc.ego_index = p.follower;  // the episode (and the policy's frame) is centred on the follower
   EnvConfig c;
   c.name = "reactivity";
   c.scene = sc.source;
   c.start_step = o.start_step;
-  c.episode_steps = o.steps;
+  c.episode_steps = leader_accel > 0 ? 30 : o.steps;
   c.agents.ego = follower_spec(follower_type, o);
   c.agents.others.name = kLogReplay;
   c.agents.rest.name = kLogReplay;
   ControllerSpec brake;
   brake.name = "hard_brake";
-  brake.params["decel_mps2"] = std::to_string(o.decel);
+  if (leader_accel > 0)
+    brake.params["accel_mps2"] = std::to_string(leader_accel);
+  else
+    brake.params["decel_mps2"] = std::to_string(o.decel);
   c.agents.overrides[sc.tracks[p.leader].id] = brake;
   c.termination.on_collision = false;
   Env env(c, std::move(sc));
@@ -125,6 +136,7 @@ Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follow
   const Scenario& s = env.scenario();
   runner.run(0, -1, [&](Env& e) {
     const EnvState& st = e.state();
+    if (st.present[p.follower] && st.step == o.start_step + 30) out.at_3s = st.agents[p.follower].position();
     if (!st.present[p.follower] || !st.present[p.leader]) return;
     // Closest approach up to the first contact (after it the follower may drive through the
     // leader, as collisions do not terminate here).
@@ -151,6 +163,14 @@ std::vector<std::string> split(const std::string& list) {
   std::stringstream in(list);
   for (std::string item; std::getline(in, item, ',');)
     if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// The finite entries (a follower that left the scene before 3 s has no position there).
+std::vector<double> finite(const std::vector<double>& v) {
+  std::vector<double> out;
+  for (double x : v)
+    if (std::isfinite(x)) out.push_back(x);
   return out;
 }
 
@@ -207,12 +227,17 @@ int reactivity(const ProbeOptions& o) {
   j["selection"] = {{"min_gap_m", o.min_gap}, {"max_gap_m", o.max_gap}, {"max_lateral_m", o.max_lateral},
                     {"max_heading_rad", o.max_heading}, {"min_speed_mps", o.min_speed}};
   std::map<std::string, std::vector<Outcome>> results;
+  std::map<std::string, std::vector<double>> displacement;  // paired probe, per pair
   for (const auto& type : types) {
-    for (const auto& p : pairs) results[type].push_back(run_pair(scenes[p.scene], p, type, o));
+    for (const auto& p : pairs) {
+      results[type].push_back(run_pair(scenes[p.scene], p, type, o));
+      const Outcome accel = run_pair(scenes[p.scene], p, type, o, o.accel);
+      displacement[type].push_back((results[type].back().at_3s - accel.at_3s).norm());
+    }
   }
 
   std::cout << "\n  follower             pairs  rear-end  rate    min gap (m): median   mean  p10    hit by others  "
-               "speed at hit  final speed (m/s)\n";
+               "speed at hit  final speed (m/s)  brake-vs-accel 3 s (m): median\n";
   nlohmann::json summary = nlohmann::json::object();
   for (const auto& type : types) {
     const auto& r = results[type];
@@ -232,10 +257,12 @@ int reactivity(const ProbeOptions& o) {
     std::cout << "  " << std::left << std::setw(20) << type << std::right << std::setw(6) << r.size() << std::setw(10)
               << hits << std::setw(7) << std::fixed << std::setprecision(3) << rate << std::setw(22)
               << std::setprecision(2) << median(gaps) << std::setw(7) << gap_sum / r.size() << std::setw(7) << p10
-              << std::setw(15) << others << std::setw(14) << hit_speed << std::setw(19) << final_speed / r.size() << "\n";
+              << std::setw(15) << others << std::setw(14) << hit_speed << std::setw(19) << final_speed / r.size()
+              << std::setw(18) << median(finite(displacement[type])) << "\n";
     summary[type] = {{"pairs", r.size()}, {"rear_end_collisions", hits}, {"rear_end_rate", rate},
                      {"min_gap_median_m", median(gaps)}, {"min_gap_mean_m", gap_sum / r.size()},
-                     {"min_gap_p10_m", p10}, {"hit_by_others", others}, {"final_speed_mean_mps", final_speed / r.size()}};
+                     {"min_gap_p10_m", p10}, {"hit_by_others", others}, {"final_speed_mean_mps", final_speed / r.size()},
+                     {"paired_displacement_median_m", median(finite(displacement[type]))}};
     if (hits) summary[type]["hit_speed_mean_mps"] = hit_speed;
   }
   j["summary"] = summary;
@@ -249,7 +276,8 @@ int reactivity(const ProbeOptions& o) {
     for (const auto& type : types) {
       const Outcome& x = results[type][k];
       row[type] = {{"rear_end", x.rear_end}, {"hit_step", x.hit_step}, {"min_gap_m", x.min_distance_m},
-                   {"hit_by_others", x.hit_by_other}, {"final_speed_mps", x.final_speed}};
+                   {"hit_by_others", x.hit_by_other}, {"final_speed_mps", x.final_speed},
+                   {"paired_displacement_m", displacement[type][k]}};
       if (x.rear_end) row[type]["hit_speed_mps"] = x.hit_speed;
     }
     rows.push_back(row);
@@ -274,13 +302,15 @@ Handler register_bench(CLI::App& sub) {
   auto o = std::make_shared<ProbeOptions>();
   CLI::App* r = sub.add_subcommand(
       "reactivity", "Rear-end collision rate of followers (imap, constant velocity, log replay, idm) behind a leader that brakes hard");
-  r->add_option("--data", o->data, "Directory of WOMD scenes (*.json, *.json.gz), e.g. ../shared/data/womd/val")->required();
+  r->add_option("--data", o->data, "Folder of scenes (any format the loaders read), e.g. ../shared/data/womd/val")->required();
   r->add_option("--model", o->model, "IMAP model file for the imap follower");
   r->add_option("--scenes", o->scenes, "Read at most this many files (name order; 0: all)")->check(CLI::NonNegativeNumber);
   r->add_option("--json", o->json, "Write the summary and every pair's outcome as JSON");
   r->add_option("--followers", o->followers, "Comma-separated follower controllers (default imap,constant_velocity,log_replay,idm)");
   r->add_option("--mode", o->mode, "imap action mode: mean or sample")->check(CLI::IsMember({"mean", "sample"}));
   r->add_option("--decel", o->decel, "Leader deceleration in m/s^2 (default 4)")->check(CLI::PositiveNumber);
+  r->add_option("--accel", o->accel, "Paired probe: the other leader's acceleration in m/s^2 (default 2)")
+      ->check(CLI::PositiveNumber);
   r->add_option("--steps", o->steps, "Episode length in steps (default 80)")->check(CLI::PositiveNumber);
   r->add_option("--start-step", o->start_step, "Start step (default 10, WOMD's current step)")->check(CLI::Range(10, 89));
   r->add_option("--threads", o->threads, "Torch threads (default 1)")->check(CLI::PositiveNumber);

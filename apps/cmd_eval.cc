@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "agents/imap/scenario_dir.h"
@@ -36,20 +37,12 @@ struct PredictionOptions {
   int max_files = 0;
 };
 
-bool has_json_scenes(const fs::path& dir) {
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string n = e.path().filename().string();
-    if (n.ends_with(".json") || n.ends_with(".json.gz")) return true;
-  }
-  return false;
-}
-
-// A folder of JSON scenes, or anything the loader registry reads (a TFRecord, a zarr scene).
+// Any spec the loader registry reads: a folder of scenes in any mix of formats (read
+// recursively, in path order), a file, a TFRecord with a selector, a zarr scene.
 std::vector<Scenario> load_eval_scenes(const std::string& spec, int max_files) {
-  if (fs::is_directory(spec) && has_json_scenes(spec)) return imap::load_scenario_dir(spec, max_files);
-  auto scenes = load_scenarios(spec);
-  if (max_files > 0 && static_cast<int>(scenes.size()) > max_files) scenes.resize(max_files);
-  return scenes;
+  LoadOptions options;
+  options.max_scenes = max_files;
+  return load_scenarios(spec, options);
 }
 
 int run_prediction(const PredictionOptions& o) {
@@ -80,6 +73,19 @@ int run_prediction(const PredictionOptions& o) {
   config.seed = o.seed;
   std::cerr << "reading " << o.data << "\n";
   const auto data = eval::evaluation_windows(load_eval_scenes(o.data, o.max_files), config);
+  // Windows whose map is spread over every agent, for the models trained that way (built when
+  // the first such row needs them).
+  std::optional<imap::WindowDataset> agents_map_data;
+  auto windows_for = [&](const eval::Predictor& p) -> const imap::WindowDataset& {
+    if (p.map_selection() == imap::MapSelection::kCentre) return data;
+    if (!agents_map_data) {
+      eval::PredictionEvalConfig c = config;
+      c.window.map_selection = imap::MapSelection::kAgents;
+      agents_map_data.emplace(eval::evaluation_windows(load_eval_scenes(o.data, o.max_files), c));
+      IMAPSIM_CHECK(agents_map_data->size() == data.size(), "eval: the two window sets differ");
+    }
+    return *agents_map_data;
+  };
   if (data.size() == 0) IMAPSIM_FAIL(o.data, ": no scene has a 1 s history and a 3 s future to evaluate");
 
   eval::PredictionReport report;
@@ -111,7 +117,7 @@ int run_prediction(const PredictionOptions& o) {
     }
     if (predictor->uses_map() && !report.data_has_map) row.note = "no map input";
     std::cerr << "predicting " << spec.label << " ..." << std::flush;
-    eval::evaluate_row(*predictor, data, config, row);
+    eval::evaluate_row(*predictor, windows_for(*predictor), config, row);
     row.available = true;
     std::cerr << " " << row.seconds << " s\n";
     report.rows.push_back(std::move(row));
@@ -154,10 +160,12 @@ Handler register_eval(CLI::App& sub) {
 #else
   Handler planning = [] { return -1; };
 #endif
-  return [o, pred, planning]() -> int {
+  Handler closed_loop = add_eval_closed_loop(sub);
+  return [o, pred, planning, closed_loop]() -> int {
     if (pred->parsed()) return run_prediction(*o);
     if (const int rc = planning(); rc >= 0) return rc;
-    IMAPSIM_FAIL("eval: name a subcommand (prediction, planning)");
+    if (const int rc = closed_loop(); rc >= 0) return rc;
+    IMAPSIM_FAIL("eval: name a subcommand (prediction, planning, closed-loop)");
   };
 }
 

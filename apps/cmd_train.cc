@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <limits>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "agents/imap/scenario_dir.h"
@@ -32,7 +34,27 @@ struct TrainOptions {
   int val_stride = 10;
   bool force = false;
   bool no_augment = false;
+  // The architecture and its training recipe; each knob below overrides the recipe's value.
+  std::string arch = "local";
+  std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
+  std::optional<std::string> select_on, map_selection;
+  std::optional<int> t0_max;
 };
+
+// The recipe of each architecture (issue 11). "paper": the paper's letter, as the first shipped
+// models were trained. "local": the local architecture with reaction training: forcing in half
+// the windows, a braking leader in 30% of those, moving agents weighted 3x, the overlap
+// penalty, per-agent map segments, windows up to the end of the 20 s scenes, epochs selected on
+// moving vehicles' FDE.
+struct Recipe {
+  double force_prob, brake_prob, moving_weight, collision_weight;
+  std::string select_on, map_selection;
+  int t0_max;  // -1: every start step the scene allows
+};
+Recipe recipe_of(const std::string& arch) {
+  if (arch == "paper") return {0.0, 0.0, 1.0, 0.0, "fde", "centre", 60};
+  return {0.5, 0.3, 3.0, 5.0, "fde_moving", "agents", -1};
+}
 }  // namespace
 
 Handler register_train(CLI::App& sub) {
@@ -57,6 +79,20 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--val-stride", o->val_stride, "Validation start steps 10, 10+S, ... <= 60")->check(CLI::PositiveNumber);
   sub.add_flag("--force", o->force, "Overwrite an existing model file");
   sub.add_flag("--no-augment", o->no_augment, "Disable the paper's augmentation");
+  sub.add_option("--arch", o->arch, "IMAP architecture and recipe: local (default) or paper (the paper's letter)")
+      ->check(CLI::IsMember({"local", "paper"}));
+  sub.add_option("--force-prob", o->force_prob, "Windows with teacher-forced agents (local: 0.5, paper: 0)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--brake-prob", o->brake_prob, "Forced windows whose leader brakes (local: 0.3)")->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--moving-weight", o->moving_weight, "Loss weight of agents moving at t0 (local: 3)")
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--collision-weight", o->collision_weight, "Weight of the overlap penalty (local: 5)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--select-on", o->select_on, "Kept epoch: lowest val fde (all agents) or fde_moving (local)")
+      ->check(CLI::IsMember({"fde", "fde_moving"}));
+  sub.add_option("--map-selection", o->map_selection, "Map segments near the centre or near every agent (local: agents)")
+      ->check(CLI::IsMember({"centre", "agents"}));
+  sub.add_option("--t0-max", o->t0_max, "Last training start step (-1: up to the end of each scene; local: -1, paper: 60)");
   return [o]() -> int {
     const bool is_sampp = o->model != "imap";
 #ifndef IMAPSIM_HAVE_SAMPP
@@ -71,6 +107,15 @@ Handler register_train(CLI::App& sub) {
     c.augment = o->no_augment ? imap::AugmentConfig{} : imap::AugmentConfig::paper(c.nlls);
     c.window.max_agents = o->max_agents;
     c.window.max_polylines = o->max_polylines;
+    const Recipe r = recipe_of(o->arch);
+    c.model.local = o->arch == "local" && !is_sampp;
+    c.augment.force_probability = is_sampp ? 0.0 : o->force_prob.value_or(r.force_prob);
+    c.augment.brake_probability = o->brake_prob.value_or(r.brake_prob);
+    c.moving_weight = o->moving_weight.value_or(r.moving_weight);
+    c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
+    c.select_on_moving = o->select_on.value_or(r.select_on) == "fde_moving";
+    c.window.map_selection = *imap::parse_map_selection(o->map_selection.value_or(r.map_selection));
+    const int t0_max = o->t0_max.value_or(r.t0_max) < 0 ? std::numeric_limits<int>::max() : o->t0_max.value_or(r.t0_max);
     c.epochs = o->epochs, c.batch_size = o->batch_size, c.steps_per_epoch = o->steps_per_epoch;
     c.threads = o->threads, c.lr = o->lr, c.seed = o->seed, c.force = o->force;
     c.out = o->out;
@@ -83,10 +128,16 @@ Handler register_train(CLI::App& sub) {
     nlohmann::json record = {{"data", o->data}, {"val_data", o->val}, {"model", o->model},
                              {"variant", is_sampp ? o->model : o->variant}, {"epochs", o->epochs},
                              {"batch_size", o->batch_size}, {"lr", o->lr}, {"threads", o->threads},
-                             {"augment", !o->no_augment}};
+                             {"augment", !o->no_augment}, {"arch", o->arch},
+                             {"force_probability", c.augment.force_probability},
+                             {"brake_probability", c.augment.brake_probability}, {"moving_weight", c.moving_weight},
+                             {"collision_weight", c.collision_weight},
+                             {"select_on", c.select_on_moving ? "fde_moving" : "fde"},
+                             {"map_selection", std::string(imap::to_string(c.window.map_selection))},
+                             {"t0_max", o->t0_max.value_or(r.t0_max)}};
     c.record_json = record.dump();
     std::cerr << "reading " << o->data << " and " << o->val << "\n";
-    imap::WindowDataset train(imap::load_scenario_dir(o->data, o->max_files), c.window, 10, 60, 1);
+    imap::WindowDataset train(imap::load_scenario_dir(o->data, o->max_files), c.window, 10, t0_max, 1);
     imap::WindowDataset val(imap::load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
     std::cerr << "train: " << train.size() << " windows from " << train.num_scenes() << " scenes; val: "
               << val.size() << " windows from " << val.num_scenes() << " scenes\n";

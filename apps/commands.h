@@ -17,6 +17,8 @@ Handler register_train(CLI::App& sub);
 Handler register_eval(CLI::App& sub);
 // `eval planning` (cmd_eval_planning.cc, built with the planners): returns -1 unless it ran.
 Handler add_eval_planning(CLI::App& eval);
+// `eval closed-loop` (cmd_eval_closed_loop.cc): returns -1 unless it ran.
+Handler add_eval_closed_loop(CLI::App& eval);
 Handler register_bench(CLI::App& sub);
 
 }  // namespace imapsim::apps

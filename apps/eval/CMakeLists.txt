@@ -13,3 +13,8 @@ if(TARGET imapsim_planners)
     SOURCES planning_eval.cc
     PUBLIC_DEPS imapsim_planners imapsim_app_support nlohmann_json::nlohmann_json)
 endif()
+
+# The 8 s closed-loop table of `imapsim eval closed-loop` (collision, offroad, ADE/FDE).
+imapsim_library(imapsim_closed_loop_eval
+  SOURCES closed_loop_eval.cc
+  PUBLIC_DEPS imapsim_app_support nlohmann_json::nlohmann_json)

@@ -39,6 +39,7 @@ class ImapRollout final : public Predictor {
     return r.states.narrow(-1, imap::kX, 2);
   }
   bool uses_map() const override { return model_.config.variant == imap::Variant::kMap; }
+  imap::MapSelection map_selection() const override { return model_.window.map_selection; }
 
  private:
   imap::LoadedModel model_;

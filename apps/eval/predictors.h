@@ -9,6 +9,7 @@
 
 #include <torch/torch.h>
 
+#include "agents/imap/featurize.h"
 #include "agents/imap/rollout.h"
 
 namespace imapsim::eval {
@@ -20,6 +21,9 @@ class Predictor {
   virtual torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) = 0;
   // True when the model reads the map (reported as "no map input" on map-less data).
   virtual bool uses_map() const { return false; }
+  // How the windows it predicts must spend their map budget: the model's training rule (the
+  // agents and their order are the same either way, so every row scores the same agents).
+  virtual imap::MapSelection map_selection() const { return imap::MapSelection::kCentre; }
 };
 
 // Constant speed along the logged heading of the current step (the trainer's CV, and the

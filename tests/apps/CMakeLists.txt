@@ -9,3 +9,8 @@ target_compile_definitions(apps_test PRIVATE IMAPSIM_BINARY="$<TARGET_FILE:imaps
 imapsim_test(prediction_eval_test
   SOURCES prediction_eval_test.cc
   DEPS imapsim_prediction_eval)
+
+# The 8 s closed-loop table (apps/eval/closed_loop_eval) on synthetic roads.
+imapsim_test(closed_loop_eval_test
+  SOURCES closed_loop_eval_test.cc
+  DEPS imapsim_closed_loop_eval)

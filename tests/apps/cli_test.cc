@@ -153,6 +153,25 @@ TEST(Cli, EvalPredictionPrintsTheTableAndWritesJson) {
   EXPECT_NE(again.output.find("--force"), std::string::npos) << again.output;
 }
 
+TEST(Cli, EvalClosedLoopComparesControllersOnTheEmbeddedScene) {
+  const fs::path json = testing::temp_dir() / "closed_loop.json";
+  const CliResult r = imapsim("eval closed-loop --data scenarios/womd --model models/imap_map.pt --steps 20 --json '" +
+                              json.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* row : {"imap", "idm", "constant_velocity"}) EXPECT_NE(r.output.find(row), std::string::npos) << row;
+  const auto j = nlohmann::json::parse(testing::read_file(json));
+  ASSERT_EQ(j["rows"].size(), 3u);
+  for (const auto& row : j["rows"]) {
+    EXPECT_GT(row["vehicles"].get<int>(), 1) << row;
+    EXPECT_GE(row["ade_m"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(j["scenes_read"], 3);
+  EXPECT_EQ(j["scenes_used"], 2);  // tfrecord-00000-of-00150_78 is a test-split scene: no future
+  const CliResult no_model = imapsim("eval closed-loop --data scenarios/womd --steps 5");
+  EXPECT_EQ(no_model.code, 1);
+  EXPECT_NE(no_model.output.find("--model"), std::string::npos) << no_model.output;
+}
+
 TEST(Cli, EvalPredictionRejectsUnknownRowsAndBadOverrides) {
   const CliResult row = imapsim("eval prediction --data scenarios/womd --rows cv,bogus");
   EXPECT_EQ(row.code, 1);

@@ -305,6 +305,9 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
   env.reset(0);
   SceneBuildOptions o;
   o.future_steps = 30;
+  const auto& w = loaded->window;  // the planning scene the planner controller builds for it
+  o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
+  o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m, o.map_selection = w.map_selection;
   PlanningSceneBuilder builder(env.scenario(), o);
   const PlanningScene ps = builder.build(env.view(), env.ego_index());
   auto plans = torch::zeros({2, 30, 2});
