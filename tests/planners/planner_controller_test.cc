@@ -327,7 +327,9 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
     largest = std::max(largest, (p.states[0][k] - p.states[1][k]).narrow(-1, 0, 2).norm(2, -1).max().item<double>());
   }
   std::cout << "largest reaction of a vehicle behind the ego over 3 s: " << largest << " m\n";
-  EXPECT_GT(largest, 0.01);
+  // The paper-letter +Map model moved it by 2 cm; the local model of session 4 by 0.38 m (the
+  // issue's goal of 1 m is not reached yet).
+  EXPECT_GT(largest, 0.2);
 }
 
 TEST(SamppPlanPredictor, DependsOnThePlanAndMasksTheEgo) {
