@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -21,7 +22,8 @@ namespace {
 struct TrainOptions {
   std::string model = "imap";
   std::string variant = "map";
-  std::string data, val, out, resume;
+  std::vector<std::string> data;  // several folders are read one after the other (WOMD + NGSIM)
+  std::string val, out, resume;
   std::uint64_t seed = 0;
   int epochs = 10;
   int batch_size = 32;
@@ -63,7 +65,8 @@ Handler register_train(CLI::App& sub) {
       ->check(CLI::IsMember({"imap", "sampp", "sampp_plan"}));
   sub.add_option("--variant", o->variant, "IMAP variant: no_interact, interact, map, map_nlls (--model imap only)")
       ->check(CLI::IsMember({"no_interact", "interact", "map", "map_nlls"}));
-  sub.add_option("--data", o->data, "Directory of training scenarios (*.json, *.json.gz)")->required();
+  sub.add_option("--data", o->data, "Folder of training scenarios, any format the loaders read; repeat to add folders")
+      ->required();
   sub.add_option("--val", o->val, "Directory of validation scenarios")->required();
   sub.add_option("--out", o->out, "Model file to write (best epoch); also OUT.ckpt and OUT.csv")->required();
   sub.add_option("--seed", o->seed, "Seed of initialisation, data order and augmentation");
@@ -125,7 +128,9 @@ Handler register_train(CLI::App& sub) {
     if (!c.resume && !c.force && std::filesystem::exists(c.out))
       IMAPSIM_FAIL(c.out.string(), ": model file already exists; pass --force to overwrite it or --resume to continue");
     // "val_data", not "val": the trainer writes the best epoch's validation metrics as "val".
-    nlohmann::json record = {{"data", o->data}, {"val_data", o->val}, {"model", o->model},
+    const nlohmann::json data_json =
+        o->data.size() == 1 ? nlohmann::json(o->data.front()) : nlohmann::json(o->data);
+    nlohmann::json record = {{"data", data_json}, {"val_data", o->val}, {"model", o->model},
                              {"variant", is_sampp ? o->model : o->variant}, {"epochs", o->epochs},
                              {"batch_size", o->batch_size}, {"lr", o->lr}, {"threads", o->threads},
                              {"augment", !o->no_augment}, {"arch", o->arch},
@@ -136,8 +141,14 @@ Handler register_train(CLI::App& sub) {
                              {"map_selection", std::string(imap::to_string(c.window.map_selection))},
                              {"t0_max", o->t0_max.value_or(r.t0_max)}};
     c.record_json = record.dump();
-    std::cerr << "reading " << o->data << " and " << o->val << "\n";
-    imap::WindowDataset train(imap::load_scenario_dir(o->data, o->max_files), c.window, 10, t0_max, 1);
+    std::vector<Scenario> train_scenes;
+    for (const auto& dir : o->data) {
+      std::cerr << "reading " << dir << "\n";
+      auto scenes = imap::load_scenario_dir(dir, o->max_files);
+      std::move(scenes.begin(), scenes.end(), std::back_inserter(train_scenes));
+    }
+    std::cerr << "reading " << o->val << "\n";
+    imap::WindowDataset train(std::move(train_scenes), c.window, 10, t0_max, 1);
     imap::WindowDataset val(imap::load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
     std::cerr << "train: " << train.size() << " windows from " << train.num_scenes() << " scenes; val: "
               << val.size() << " windows from " << val.num_scenes() << " scenes\n";
