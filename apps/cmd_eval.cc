@@ -72,7 +72,8 @@ int run_prediction(const PredictionOptions& o) {
   config.bootstrap_resamples = o.bootstrap;
   config.seed = o.seed;
   std::cerr << "reading " << o.data << "\n";
-  const auto data = eval::evaluation_windows(load_eval_scenes(o.data, o.max_files), config);
+  const auto scenes = load_eval_scenes(o.data, o.max_files);
+  const auto data = eval::evaluation_windows(scenes, config);
   // Windows whose map is spread over every agent, for the models trained that way (built when
   // the first such row needs them).
   std::optional<imap::WindowDataset> agents_map_data;
@@ -81,7 +82,7 @@ int run_prediction(const PredictionOptions& o) {
     if (!agents_map_data) {
       eval::PredictionEvalConfig c = config;
       c.window.map_selection = imap::MapSelection::kAgents;
-      agents_map_data.emplace(eval::evaluation_windows(load_eval_scenes(o.data, o.max_files), c));
+      agents_map_data.emplace(eval::evaluation_windows(scenes, c));
       IMAPSIM_CHECK(agents_map_data->size() == data.size(), "eval: the two window sets differ");
     }
     return *agents_map_data;

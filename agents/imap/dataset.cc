@@ -34,6 +34,21 @@ WindowDataset::WindowDataset(std::vector<Scenario> scenes, const WindowConfig& c
 
 namespace {
 
+// The centre first, then the nearest others valid at t0 within the radius.
+std::vector<int> select_agents(const Scenario& sc, int centre, int t0, const WindowConfig& c) {
+  const int n = static_cast<int>(sc.tracks.size());
+  std::vector<Vec2> positions(n);
+  std::vector<std::uint8_t> present(n, 0);
+  for (int i = 0; i < n; ++i)
+    if (sc.tracks[i].valid_at(t0)) positions[i] = sc.tracks[i].position_m[t0], present[i] = 1;
+  std::vector<int> agents{centre};
+  for (int i : nearest_others(positions, present, centre, c.agent_radius_m)) {
+    if (static_cast<int>(agents.size()) >= c.max_agents) break;
+    agents.push_back(i);
+  }
+  return agents;
+}
+
 // Position, heading and arc length along a logged path (window frame), at arc length `at`.
 struct PathPoint {
   float x, y, c, s;
@@ -131,17 +146,7 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
     frame = composed;
   }
 
-  // Agents: the centre first, then the nearest others valid at t0 within the radius.
-  const int n = static_cast<int>(sc.tracks.size());
-  std::vector<Vec2> positions(n);
-  std::vector<std::uint8_t> present(n, 0);
-  for (int i = 0; i < n; ++i)
-    if (sc.tracks[i].valid_at(t0)) positions[i] = sc.tracks[i].position_m[t0], present[i] = 1;
-  std::vector<int> agents{centre};
-  for (int i : nearest_others(positions, present, centre, c.agent_radius_m)) {
-    if (static_cast<int>(agents.size()) >= c.max_agents) break;
-    agents.push_back(i);
-  }
+  const std::vector<int> agents = select_agents(sc, centre, t0, c);
 
   const int steps = c.steps();
   const int first = t0 - c.history_steps;
@@ -200,6 +205,12 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
   }
   const auto chosen = select_segments(c.map_selection, sd.segments, anchors, c.map_radius_m, c.max_polylines);
   put_map(sc, sd.segments, chosen, frame, t0, c.points_per_segment, points, pmask);
+}
+
+std::vector<int> WindowDataset::window_agents(std::size_t i) const {
+  const WindowRef& w = windows_.at(i);
+  const Scenario& sc = scenes_.at(static_cast<std::size_t>(w.scene)).scenario;
+  return select_agents(sc, sc.ego_index, w.t0, config_);
 }
 
 SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt19937_64* rng,

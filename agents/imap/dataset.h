@@ -76,6 +76,9 @@ class WindowDataset {
   std::size_t num_scenes() const { return scenes_.size(); }
   const WindowRef& window(std::size_t i) const { return windows_.at(i); }
   const Scenario& scene(int i) const { return scenes_.at(static_cast<std::size_t>(i)).scenario; }
+  // Track indices of window i's agents without augmentation, in tensor order (the scene's ego
+  // first, then the nearest others), as batch() lays them out.
+  std::vector<int> window_agents(std::size_t i) const;
 
   // Builds the tensors of the given windows. With `rng`, applies `augment`; without, the
   // window is centred on the scene's ego with no perturbation. Deterministic for a given rng

@@ -27,8 +27,16 @@ void evaluate_row(Predictor& predictor, const imap::WindowDataset& data, const P
     std::vector<int> scene_of_row(n);
     for (std::size_t i = 0; i < n; ++i) scene_of_row[i] = data.window(idx[i]).scene;
     const auto batch = data.batch(idx);
+    const long agents = batch.states.size(1);
+    std::vector<std::uint8_t> on_lane(n * agents, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& w = data.window(idx[i]);
+      const auto tracks = data.window_agents(idx[i]);
+      for (std::size_t ai = 0; ai < tracks.size() && static_cast<long>(ai) < agents; ++ai)
+        on_lane[i * agents + ai] = ends_on_lane(data.scene(w.scene), tracks[ai], w.t0 + c.window.horizon, c.selection);
+    }
     const auto pred = predictor.predict(batch, current, c.window.horizon);
-    accumulate_errors(batch, pred, current, scene_of_row, c.selection, row.sums);
+    accumulate_errors(batch, pred, current, scene_of_row, c.selection, row.sums, on_lane);
   }
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -92,6 +100,19 @@ std::string format_report(const PredictionReport& r, const SceneBootstrap& boot)
     if (!row.note.empty()) out << "  (" << row.note << ")";
     out << "\n";
   }
+  out << "\nPer group, FDE at 3 s in m [95% interval] (agents): moving ego (> 1 m/s); moving others whose logged\n"
+         "3 s end point is within 2 m of a lane centre line (on lane map) or not; pedestrians among the others\n";
+  out << pad("model", w0) << pad("FDE^e(>1m/s)", w2 + 8) << pad("FDE^-e on lane map", w2 + 8)
+      << pad("FDE^-e off lane map", w2 + 8) << pad("FDE pedestrians", w2 + 8) << "\n";
+  for (const auto& row : r.rows) {
+    if (!row.available) continue;
+    out << pad(row.spec.label, w0);
+    for (Column c : {kEgoMoving, kMovingOnLane, kMovingOffLane, kPedestrians}) {
+      const auto m = column_mean(row.sums, c);
+      out << pad(with_interval(m.fde, boot.interval(row.sums, c, true)) + " (" + std::to_string(m.count) + ")", w2 + 8);
+    }
+    out << "\n";
+  }
   out << "\nPaired differences, row minus the row above (95% bootstrap over scenes; < 0 is better):\n";
   for (int i = 0; i < static_cast<int>(r.rows.size()); ++i) {
     const int j = previous_available(r, i);
@@ -121,29 +142,28 @@ nlohmann::json report_json(const PredictionReport& r, const SceneBootstrap& boot
     const auto& row = r.rows[i];
     json j = {{"model", row.spec.key}, {"label", row.spec.label}, {"file", row.file},
               {"available", row.available}, {"note", row.note}};
-    const char* names[kNumColumns] = {"ego", "others", "others_moving"};
     for (int c = 0; c < kNumColumns; ++c) {
       const auto col = static_cast<Column>(c);
+      const std::string name = column_name(col);
       if (!row.available) {
-        j[std::string("ade_") + names[c]] = nullptr, j[std::string("fde_") + names[c]] = nullptr;
+        j["ade_" + name] = nullptr, j["fde_" + name] = nullptr;
         continue;
       }
       const auto m = column_mean(row.sums, col);
-      j[std::string("ade_") + names[c]] = num(m.ade);
-      j[std::string("fde_") + names[c]] = num(m.fde);
-      j[std::string("count_") + names[c]] = m.count;
-      j[std::string("ade_") + names[c] + "_ci95"] = interval(boot.interval(row.sums, col, false));
-      j[std::string("fde_") + names[c] + "_ci95"] = interval(boot.interval(row.sums, col, true));
+      j["ade_" + name] = num(m.ade);
+      j["fde_" + name] = num(m.fde);
+      j["count_" + name] = m.count;
+      j["ade_" + name + "_ci95"] = interval(boot.interval(row.sums, col, false));
+      j["fde_" + name + "_ci95"] = interval(boot.interval(row.sums, col, true));
     }
     const int prev = previous_available(r, i);
     if (row.available && prev >= 0) {
       j["paired_vs"] = r.rows[prev].spec.key;
       for (int c = 1; c < kNumColumns; ++c) {
         const auto col = static_cast<Column>(c);
-        j[std::string("fde_") + names[c] + "_minus_prev_ci95"] =
-            interval(boot.paired_difference(row.sums, r.rows[prev].sums, col, true));
-        j[std::string("ade_") + names[c] + "_minus_prev_ci95"] =
-            interval(boot.paired_difference(row.sums, r.rows[prev].sums, col, false));
+        const std::string name = column_name(col);
+        j["fde_" + name + "_minus_prev_ci95"] = interval(boot.paired_difference(row.sums, r.rows[prev].sums, col, true));
+        j["ade_" + name + "_minus_prev_ci95"] = interval(boot.paired_difference(row.sums, r.rows[prev].sums, col, false));
       }
     }
     j["seconds"] = row.seconds;

@@ -15,6 +15,10 @@ const char* column_name(Column c) {
     case kEgo: return "ego";
     case kOthers: return "others";
     case kMoving: return "others_moving";
+    case kEgoMoving: return "ego_moving";
+    case kMovingOnLane: return "others_moving_on_lane";
+    case kMovingOffLane: return "others_moving_off_lane";
+    case kPedestrians: return "pedestrians";
     case kNumColumns: break;
   }
   return "?";
@@ -22,7 +26,7 @@ const char* column_name(Column c) {
 
 void accumulate_errors(const imap::SceneTensors& scene, const torch::Tensor& pred, int current,
                        std::span<const int> scene_of_row, const SelectionConfig& selection,
-                       std::vector<SceneSums>& sums) {
+                       std::vector<SceneSums>& sums, std::span<const std::uint8_t> on_lane) {
   const auto& st = scene.states;
   IMAPSIM_CHECK(st.dim() == 4 && pred.dim() == 4 && pred.size(-1) == 2, "prediction shape ", pred.sizes(),
                 " for states ", st.sizes());
@@ -33,6 +37,10 @@ void accumulate_errors(const imap::SceneTensors& scene, const torch::Tensor& pre
                 " steps after the current step ", current);
   IMAPSIM_CHECK(static_cast<long>(scene_of_row.size()) == b, "scene_of_row has ", scene_of_row.size(),
                 " rows for a batch of ", b);
+  IMAPSIM_CHECK(on_lane.empty() || static_cast<long>(on_lane.size()) == b * a, "on_lane has ", on_lane.size(),
+                " entries for ", b, " x ", a, " agents");
+  auto attr = scene.attr.to(torch::kFloat64).contiguous();
+  const double* At = attr.data_ptr<double>();
   auto states = st.to(torch::kFloat64).contiguous();
   auto valid = scene.valid.to(torch::kFloat64).contiguous();
   auto p = pred.to(torch::kFloat64).contiguous();
@@ -71,10 +79,26 @@ void accumulate_errors(const imap::SceneTensors& scene, const torch::Tensor& pre
       }
       ColumnSums one{ade / static_cast<double>(horizon), fde, 1};
       sums[si][col].add(one);
-      if (col == kOthers && s[current * imap::kStateDim + imap::kSpeed] > selection.moving_speed_mps)
-        sums[si][kMoving].add(one);
+      const bool moving = s[current * imap::kStateDim + imap::kSpeed] > selection.moving_speed_mps;
+      if (col == kEgo) {
+        if (moving) sums[si][kEgoMoving].add(one);
+        continue;
+      }
+      const double* type_one_hot = At + (bi * a + ai) * imap::kAgentAttrDim + 2;
+      if (type_one_hot[static_cast<int>(AgentType::kPedestrian)] > 0.5) sums[si][kPedestrians].add(one);
+      if (!moving) continue;
+      sums[si][kMoving].add(one);
+      if (!on_lane.empty()) sums[si][on_lane[bi * a + ai] ? kMovingOnLane : kMovingOffLane].add(one);
     }
   }
+}
+
+bool ends_on_lane(const Scenario& scenario, int track, int step, const SelectionConfig& selection) {
+  if (track < 0 || track >= static_cast<int>(scenario.tracks.size())) return false;
+  const Track& tr = scenario.tracks[track];
+  if (!tr.valid_at(step)) return false;
+  const auto hit = scenario.road_graph.nearest(tr.position_m[step], RoadType::kLane);
+  return hit && hit->distance_m <= selection.lane_coverage_m;
 }
 
 ColumnMean column_mean(std::span<const SceneSums> sums, Column c) {

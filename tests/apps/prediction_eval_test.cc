@@ -92,6 +92,49 @@ TEST(PredictionMetrics, NonFinitePredictionIsAnErrorNamingTheAgent) {
   }
 }
 
+TEST(PredictionMetrics, PerGroupColumnsSplitTheMovingEgoOnLaneOthersAndPedestrians) {
+  auto s = straight_scene();
+  s.attr[0][1][2 + static_cast<int>(AgentType::kPedestrian)] = 1.0f;  // slow agent 1 walks
+  std::vector<SceneSums> sums(1);
+  const int rows[] = {0};
+  const std::uint8_t on_lane[] = {0, 0, 1};  // agent 2 ends on the lane map
+  accumulate_errors(s, logged_future(s), kCurrent, rows, {}, sums, on_lane);
+  EXPECT_EQ(sums[0][kEgoMoving].count, 1);      // the ego drives at 10 m/s
+  EXPECT_EQ(sums[0][kPedestrians].count, 1);    // pedestrians are scored whatever their speed
+  EXPECT_EQ(sums[0][kMovingOnLane].count, 1);   // agent 2: moving, on the lane map
+  EXPECT_EQ(sums[0][kMovingOffLane].count, 0);  // agent 1 is not moving
+  // The ego standing still is not a moving ego; without lane flags the split stays empty.
+  s.states.select(1, 0).select(-1, imap::kSpeed).fill_(0.0f);
+  std::vector<SceneSums> again(1);
+  accumulate_errors(s, logged_future(s), kCurrent, rows, {}, again);
+  EXPECT_EQ(again[0][kEgo].count, 1);
+  EXPECT_EQ(again[0][kEgoMoving].count, 0);
+  EXPECT_EQ(again[0][kMovingOnLane].count + again[0][kMovingOffLane].count, 0);
+  const std::uint8_t too_few[] = {1};
+  EXPECT_THROW(accumulate_errors(s, logged_future(s), kCurrent, rows, {}, again, too_few), imapsim::ContractError);
+}
+
+TEST(PredictionMetrics, EndsOnLaneMeansWithinTheCoverageOfALaneCentreLine) {
+  Scenario sc;
+  sc.num_steps = 2;
+  std::vector<Polyline> lines(2);
+  lines[0].type = RoadType::kLane, lines[0].points_m = {{0.0, 0.0}, {100.0, 0.0}};
+  lines[1].type = RoadType::kRoadEdge, lines[1].points_m = {{0.0, 6.0}, {100.0, 6.0}};
+  sc.road_graph = RoadGraph(std::move(lines));
+  Track tr;
+  tr.position_m = {{10.0, 1.5}, {20.0, 5.9}};
+  tr.velocity_mps = {{0.0, 0.0}, {0.0, 0.0}};
+  tr.heading_rad = {0.0, 0.0};
+  tr.valid = {1, 1};
+  sc.tracks = {tr};
+  const SelectionConfig sel;  // 2 m
+  EXPECT_TRUE(ends_on_lane(sc, 0, 0, sel));
+  EXPECT_FALSE(ends_on_lane(sc, 0, 1, sel));  // 5.9 m from the lane, 0.1 m from a road edge
+  EXPECT_FALSE(ends_on_lane(sc, 1, 0, sel));  // no such track
+  sc.tracks[0].valid[0] = 0;
+  EXPECT_FALSE(ends_on_lane(sc, 0, 0, sel));  // absent at that step
+}
+
 TEST(Predictors, ConstantVelocityIsExactOnStraightConstantSpeedMotion) {
   const auto s = straight_scene();
   auto cv = make_constant_velocity_predictor();
@@ -158,6 +201,10 @@ TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
               column_mean(imap_row.sums, static_cast<Column>(c)).count);
   }
   EXPECT_GT(column_mean(cv_row.sums, kOthers).count, 0);
+  // Real WOMD scenes have lanes: every moving other is on or off the lane map, most on it.
+  const long on = column_mean(cv_row.sums, kMovingOnLane).count, off = column_mean(cv_row.sums, kMovingOffLane).count;
+  EXPECT_EQ(on + off, column_mean(cv_row.sums, kMoving).count);
+  EXPECT_GT(on, off);
   EXPECT_GT(column_mean(cv_row.sums, kOthers).fde, 0.0);
   EXPECT_NE(column_mean(cv_row.sums, kOthers).fde, column_mean(imap_row.sums, kOthers).fde);
   report.rows = {cv_row, imap_row};
@@ -169,13 +216,15 @@ TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
   const auto j = report_json(report, boot);
   ASSERT_EQ(j["rows"].size(), 3u);
   for (const char* key : {"model", "ade_ego", "fde_ego", "ade_others", "fde_others", "ade_others_moving",
-                          "fde_others_moving"})
+                          "fde_others_moving", "fde_ego_moving", "fde_others_moving_on_lane",
+                          "fde_others_moving_off_lane", "fde_pedestrians"})
     for (const auto& row : j["rows"]) EXPECT_TRUE(row.contains(key)) << key;
   EXPECT_TRUE(j["rows"][1]["fde_others"].is_null());
   EXPECT_EQ(j["rows"][2]["paired_vs"], "cv");  // compared with the nearest available row above
   const std::string text = format_report(report, boot);
   EXPECT_NE(text.find("+NLLS"), std::string::npos) << text;
   EXPECT_NE(text.find("n/a: sampp.pt not found"), std::string::npos) << text;
+  EXPECT_NE(text.find("Per group"), std::string::npos) << text;
 }
 
 }  // namespace

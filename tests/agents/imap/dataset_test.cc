@@ -63,6 +63,8 @@ TEST(WindowDataset, EgoCentredAgentsNearestFirstWithMasks) {
   auto d_ego_veh = (st[3][t0].narrow(0, 0, 2) - st[0][t0].narrow(0, 0, 2)).norm().item<float>();
   const auto& tr = s.tracks[1];
   EXPECT_NEAR(d_ego_veh, (tr.position_m[10] - s.tracks[0].position_m[10]).norm(), 1e-3);
+  // window_agents names the tracks behind the tensor rows: ego, pedestrian, cyclist, vehicle.
+  EXPECT_EQ(d.window_agents(0), (std::vector<int>{0, 2, 4, 1}));
 }
 
 TEST(WindowDataset, MapSegmentsOfPPointsWithDirectionsTypesAndLights) {
