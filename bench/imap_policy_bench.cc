@@ -26,6 +26,8 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <tuple>
 
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
@@ -47,10 +49,12 @@ struct Fixture {
   HistoryEncoding enc;
 };
 
-Fixture make(Variant v, long scenes, long agents = kAgents, long polylines = kPolylines, long points = kPoints) {
+Fixture make(Variant v, long scenes, bool local = false, long agents = kAgents, long polylines = kPolylines,
+             long points = kPoints) {
   torch::manual_seed(0);
   ImapConfig c;
   c.variant = v;
+  c.local = local;
   Fixture f;
   f.net = ImapNet(c);
   f.net->eval();
@@ -69,23 +73,23 @@ Fixture make(Variant v, long scenes, long agents = kAgents, long polylines = kPo
   return f;
 }
 
-// The fixtures are large (1024 scenes of 64 x 20 map points): one per (variant, batch).
-Fixture& fixture(Variant v, long scenes) {
-  static std::map<std::pair<int, long>, Fixture> all;
-  auto key = std::make_pair(static_cast<int>(v), scenes);
+// The fixtures are large (1024 scenes of 64 x 20 map points): one per (variant, batch, architecture).
+Fixture& fixture(Variant v, long scenes, bool local = false) {
+  static std::map<std::tuple<int, long, bool>, Fixture> all;
+  auto key = std::make_tuple(static_cast<int>(v), scenes, local);
   auto it = all.find(key);
-  if (it == all.end()) it = all.emplace(key, make(v, scenes)).first;
+  if (it == all.end()) it = all.emplace(key, make(v, scenes, local)).first;
   return it->second;
 }
 
-// Args: variant, scenes, threads, fast (0/1).
+// Args: variant, scenes, threads, fast (0/1), local architecture (0/1).
 void BM_ImapPolicyStep(benchmark::State& state) {
   const auto v = static_cast<Variant>(state.range(0));
   const long scenes = state.range(1);
   const int threads = static_cast<int>(state.range(2));
-  const bool fast = state.range(3) != 0;
+  const bool fast = state.range(3) != 0, local = state.range(4) != 0;
   torch::set_num_threads(threads);
-  auto& f = fixture(v, scenes);
+  auto& f = fixture(v, scenes, local);
   c10::InferenceMode guard;
   if (fast && !f.net->uses_fast_step(f.states, f.attr, f.mask, f.hidden, f.map)) {
     state.SkipWithError("ImapNet::step does not take the fast path here");
@@ -98,7 +102,7 @@ void BM_ImapPolicyStep(benchmark::State& state) {
   }
   state.counters["agent_steps/s"] =
       benchmark::Counter(static_cast<double>(scenes * kAgents), benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel(std::string(to_string(v)) + " " + std::to_string(scenes) + "x" + std::to_string(kAgents) +
+  state.SetLabel(std::string(local ? "local " : "paper ") + std::string(to_string(v)) + " " + std::to_string(scenes) + "x" + std::to_string(kAgents) +
                  (fast ? " fast" : " ref") + ", threads " + std::to_string(threads));
 }
 
@@ -106,13 +110,14 @@ void step_args(benchmark::internal::Benchmark* b) {
   for (Variant v : {Variant::kMap, Variant::kInteract, Variant::kNoInteract})
     for (long scenes : {1L, 128L, 1024L})
       for (int threads : {1, 2})
-        for (int fast : {0, 1}) b->Args({static_cast<int>(v), scenes, threads, fast});
+        for (int fast : {0, 1})
+          for (int local : {0, 1}) b->Args({static_cast<int>(v), scenes, threads, fast, local});
 }
 BENCHMARK(BM_ImapPolicyStep)->Apply(step_args)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 
 void BM_ImapMapEncoding(benchmark::State& state) {
   torch::set_num_threads(1);
-  auto f = make(Variant::kMap, 1, 8, 96, 20);
+  auto f = make(Variant::kMap, 1, false, 8, 96, 20);
   auto pts = torch::randn({1, 96, 20, kMapPointDim});
   auto pm = torch::ones({1, 96, 20});
   c10::InferenceMode guard;

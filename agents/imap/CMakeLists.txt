@@ -9,13 +9,13 @@ foreach(t ${_imap_torch_targets})
 endforeach()
 
 imapsim_library(imapsim_imap
-  SOURCES torch_unicycle.cc imap_model.cc fast_step.cc rollout.cc featurize.cc dataset.cc nlls.cc trainer.cc
+  SOURCES torch_unicycle.cc imap_model.cc fast_step.cc fast_step_local.cc rollout.cc featurize.cc dataset.cc nlls.cc trainer.cc
           model_io.cc model_file.cc scenario_dir.cc
   PUBLIC_DEPS imapsim_env_core ${TORCH_LIBRARIES}
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_options(imapsim_imap PUBLIC ${TORCH_CXX_FLAGS})
 
-# The inference-only policy step (fast_step.cc) calls BLAS directly (the library LibTorch uses:
+# The inference-only policy step (fast_step.cc, fast_step_local.cc) calls BLAS directly (the library LibTorch uses:
 # Debian's libblas.so.3 alternative, OpenBLAS) and needs OpenMP for its at::parallel_for, a
 # header template that runs in parallel only in a translation unit compiled with OpenMP. Only
 # that file gets -fopenmp, so no other code of the library changes how it runs.

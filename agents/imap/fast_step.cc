@@ -3,8 +3,6 @@
 // This translation unit is compiled with OpenMP (agents/imap/CMakeLists.txt): at::parallel_for
 // is a header template that runs in parallel only where _OPENMP is defined (Debian's LibTorch
 // uses the OpenMP backend); without it the step would run on one thread.
-#include <cblas.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,10 +11,13 @@
 
 #include <ATen/Parallel.h>
 
+#include "agents/imap/fast_step_internal.h"
 #include "agents/imap/torch_unicycle.h"
 #include "env/core/error.h"
 
 namespace imapsim::imap {
+
+using namespace fast;
 
 namespace {
 
@@ -43,59 +44,16 @@ class StageTimer {
   std::chrono::steady_clock::time_point t0_;
 };
 
-// Scenes per inner block of a thread's chunk: bounds the scratch memory (about 4 MB per thread
-// at the paper's sizes and 8 agents) whatever the batch, and keeps a block's edge tensors in cache.
-constexpr long kBlockScenes = 64;
-// Width of the policy head's hidden layers (fixed in ImapNetImpl's constructor).
-constexpr long kHeadWidth = 64;
-constexpr long kMaxEmbed = 256;
-
-// A linear layer read in place: out = in W^T + bias with W the [n, k] block of a row-major
-// weight whose rows are `ld` floats apart (a column block of a wider weight).
-struct Linear {
-  const float* w = nullptr;
-  long n = 0, k = 0, ld = 0;
-  const float* bias = nullptr;  // [n] or null
-};
-
-bool usable(const torch::Tensor& t) {
-  return t.defined() && t.device().is_cpu() && t.scalar_type() == torch::kFloat32 && t.is_contiguous();
-}
-
-// Columns [c0, c0 + k) of weight [n, K] (and its bias, or none).
-Linear block(const torch::Tensor& w, long c0, long k, const torch::Tensor& bias = {}) {
-  return {w.data_ptr<float>() + c0, w.size(0), k, w.size(1), bias.defined() ? bias.data_ptr<float>() : nullptr};
-}
-Linear whole(const torch::nn::Linear& l) { return block(l->weight, 0, l->weight.size(1), l->bias); }
-
-struct Io {
-  const float *states, *attr, *mask, *hidden, *key, *value, *map_mask;
-  long polylines;
-  float *hidden_out, *mu;
-};
-
 }  // namespace
 
-struct FastImapStep::Weights {
-  ImapConfig c;
-  Linear solo1, solo2, node_enc, edge_i, edge_j, edge_e, node_n, node_e, dec, qkv, intent_out, map_q;
-  Linear ih_inter, ih_intent, ih_map, hh, head1, head2, head3;
-  const float *edge_enc_w = nullptr, *edge_enc_b = nullptr, *edge_b = nullptr, *node_b = nullptr;
-
-  void run_chunk(const Io& io, long s0, long s1, long a) const;
-  void inter_gnn(const Io& io, long s0, long scenes, long a, const float* x, float* out, float* nodes, float* e,
-                 float* pre) const;
-  void intent_attention(const Io& io, long s0, long scenes, long a, const float* qkv, float* logits,
-                        float* out) const;
-  void map_attention(const Io& io, long s0, long scenes, long a, const float* q, float* logits, float* out) const;
-};
 
 bool FastImapStep::weights_supported(const ImapNetImpl& net) {
   auto lin = [](const torch::nn::Linear& l) { return !l || (usable(l->weight) && usable(l->bias)); };
   for (const auto* l : {&net.solo1_, &net.solo2_, &net.node_enc_, &net.edge_enc_, &net.edge_net_, &net.node_net_,
                         &net.gnn_dec_, &net.intent_qkv_, &net.intent_out_, &net.map_q_, &net.head1_, &net.head2_,
-                        &net.head3_})
+                        &net.head3_, &net.edge_score_, &net.map_geo1_, &net.map_geo2_, &net.map_geo_value_})
     if (!lin(*l)) return false;
+  if (net.intent_prior_.defined() && !usable(net.intent_prior_)) return false;
   const auto& g = net.gru_;
   if (!usable(g->weight_ih) || !usable(g->weight_hh) || !usable(g->bias_ih) || !usable(g->bias_hh)) return false;
   return net.head1_->weight.size(0) == kHeadWidth && net.head2_->weight.size(0) == kHeadWidth;
@@ -108,7 +66,37 @@ FastImapStep::Weights FastImapStep::weights_of(const ImapNetImpl& net) {
   w.c = net.config_;
   const long e = w.c.embed, gw = w.c.gnn_width;
   const auto& wih = net.gru_->weight_ih;  // [3H, 3e]: columns for inter | intent | map
-  if (w.c.variant == Variant::kNoInteract) {
+  if (w.c.local) {
+    // GRU input = W_ih (solo + [inter, intent, map]) + b = W_ih solo + b + the three blocks.
+    w.solo1 = whole(net.solo1_), w.solo2 = whole(net.solo2_);
+    w.ih_all = block(wih, 0, 3 * e, net.gru_->bias_ih);
+    if (w.c.variant != Variant::kNoInteract) {
+      w.node_enc = whole(net.node_enc_);
+      w.edge_enc = whole(net.edge_enc_);  // [g, kEdgeFeatureDim]
+      const auto& we = net.edge_net_->weight;
+      w.edge_i = block(we, 0, gw), w.edge_j = block(we, gw, gw), w.edge_e = block(we, 2 * gw, gw);
+      w.edge_b = net.edge_net_->bias.data_ptr<float>();
+      const auto& wn = net.node_net_->weight;
+      w.node_n = block(wn, 0, gw), w.node_e = block(wn, gw, gw);
+      w.node_b = net.node_net_->bias.data_ptr<float>();
+      w.dec = whole(net.gnn_dec_);
+      w.qkv = whole(net.intent_qkv_);
+      w.intent_out = whole(net.intent_out_);
+      w.edge_score_w = net.edge_score_->weight.data_ptr<float>();
+      w.edge_score_b = net.edge_score_->bias.data_ptr<float>();
+      // softplus as torch's (threshold 20: linear above it), evaluated on every step so that no
+      // stale copy of the parameter can outlive an optimizer step.
+      const float* prior = net.intent_prior_.data_ptr<float>();
+      for (long h = 0; h < w.c.intent_heads; ++h)
+        w.intent_slope.push_back(prior[h] > 20.0f ? prior[h] : std::log1p(std::exp(prior[h])));
+      w.ih_inter = block(wih, 0, e), w.ih_intent = block(wih, e, e), w.ih_map = block(wih, 2 * e, e);
+    }
+    if (w.c.variant == Variant::kMap) {
+      w.map_q = whole(net.map_q_);
+      w.map_geo1 = whole(net.map_geo1_), w.map_geo2 = whole(net.map_geo2_);
+      w.map_geo_value = whole(net.map_geo_value_);
+    }
+  } else if (w.c.variant == Variant::kNoInteract) {
     w.solo1 = whole(net.solo1_), w.solo2 = whole(net.solo2_);
     w.ih_inter = block(wih, 0, 3 * e, net.gru_->bias_ih);
   } else {
@@ -128,29 +116,12 @@ FastImapStep::Weights FastImapStep::weights_of(const ImapNetImpl& net) {
     w.ih_intent = block(wih, e, e);
     w.ih_map = block(wih, 2 * e, e);
   }
-  if (w.c.variant == Variant::kMap) w.map_q = whole(net.map_q_);
+  if (w.c.variant == Variant::kMap && !w.c.local) w.map_q = whole(net.map_q_);
   w.hh = block(net.gru_->weight_hh, 0, net.gru_->weight_hh.size(1), net.gru_->bias_hh);
   w.head1 = whole(net.head1_), w.head2 = whole(net.head2_), w.head3 = whole(net.head3_);
   return w;
 }
 
-namespace {
-
-// out[r, :] (=|+=) in[r, :] W^T (+ bias) for `rows` rows; like ATen's addmm: the bias is written
-// first and the product added with beta = 1.
-void linear(long rows, const float* in, long ld_in, const Linear& l, float* out, long ld_out,
-            bool accumulate = false) {
-  float beta = accumulate ? 1.0f : 0.0f;
-  if (!accumulate && l.bias) {
-    for (long r = 0; r < rows; ++r) std::copy(l.bias, l.bias + l.n, out + r * ld_out);
-    beta = 1.0f;
-  }
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(rows), static_cast<int>(l.n),
-              static_cast<int>(l.k), 1.0f, in, static_cast<int>(ld_in), l.w, static_cast<int>(l.ld), beta, out,
-              static_cast<int>(ld_out));
-}
-
-}  // namespace
 
 // Scenes [s0, s1) of the batch, in blocks of kBlockScenes.
 void FastImapStep::Weights::run_chunk(const Io& io, long s0, long s1, long a) const {
@@ -189,7 +160,9 @@ void FastImapStep::Weights::run_chunk(const Io& io, long s0, long s1, long a) co
       for (long k = 0; k < 7; ++k) xr[k] = xr[k] / scale[k];
       for (long k = 0; k < kIn; ++k) xr[k] = xr[k] * m;
     }
-    if (c.variant == Variant::kNoInteract) {
+    if (c.local) {
+      local_input(io, b0, scenes, a, x, gi);
+    } else if (c.variant == Variant::kNoInteract) {
       float* t1 = take(rows * 3 * e);
       float* t2 = take(rows * 3 * e);
       linear(rows, x, kIn, solo1, t1, 3 * e);
@@ -337,10 +310,11 @@ void FastImapStep::Weights::inter_gnn(const Io& io, long s0, long scenes, long a
 // scenes x a x a x heads: all heads of a pair (i, j) at once, so the loops run over the 64
 // contiguous channels (vectorisable) instead of 16 loops of 4.
 void FastImapStep::Weights::intent_attention(const Io& io, long s0, long scenes, long a, const float* qkv_in,
-                                             float* logits, float* out) const {
+                                             float* logits, float* out, const float* distance) const {
   const long heads = c.intent_heads, e = c.embed, d = e / heads;
   const float sqrt_d = static_cast<float>(std::sqrt(static_cast<double>(d)));
   const float* mk = io.mask + s0 * a;
+  const float prior_m = static_cast<float>(c.agent_prior_m);
   float prod[kMaxEmbed];
   for (long s = 0; s < scenes; ++s)
     for (long i = 0; i < a; ++i) {
@@ -354,6 +328,10 @@ void FastImapStep::Weights::intent_attention(const Io& io, long s0, long scenes,
           float dot = 0;
           for (long ch = 0; ch < d; ++ch) dot += prod[hh * d + ch];
           w[hh] = dot / sqrt_d + bias;
+        }
+        if (distance) {
+          const float scaled = distance[(s * a + i) * a + j] / prior_m;
+          for (long hh = 0; hh < heads; ++hh) w[hh] = w[hh] - intent_slope[hh] * scaled;
         }
       }
     }
@@ -416,7 +394,8 @@ bool cpu_float(const torch::Tensor& t) {
 bool FastImapStep::supports(const ImapNetImpl& net, const torch::Tensor& states, const torch::Tensor& attr,
                             const torch::Tensor& mask, const torch::Tensor& hidden, const MapEncoding& map) {
   const ImapConfig& c = net.config();
-  if (c.local) return false;  // the local architecture runs torch_step (not ported yet)
+  // The attention diagnostics are recorded by the torch path only.
+  if (c.local && net.stats_) return false;
   if (c.embed <= 0 || c.embed > kMaxEmbed || c.intent_heads <= 0 || c.embed % c.intent_heads != 0 ||
       c.hidden <= 0 || c.gnn_width <= 0 || c.gnn_iterations < 0)
     return false;
@@ -427,6 +406,13 @@ bool FastImapStep::supports(const ImapNetImpl& net, const torch::Tensor& states,
   if (attr.sizes() != torch::IntArrayRef{b, a, kAgentAttrDim} || mask.sizes() != torch::IntArrayRef{b, a} ||
       hidden.sizes() != torch::IntArrayRef{b, a, c.hidden})
     return false;
+  if (c.local && c.variant == Variant::kMap && map.points.defined()) {
+    if (!cpu_float(map.points) || !cpu_float(map.dirs) || !cpu_float(map.point_mask)) return false;
+    if (!map.key.defined() || map.points.dim() != 4 || map.points.size(0) != b || map.points.size(3) != 2 ||
+        map.dirs.sizes() != map.points.sizes() ||
+        map.point_mask.sizes() != map.points.sizes().slice(0, 3) || map.key.size(1) != map.points.size(1))
+      return false;
+  }
   if (c.variant == Variant::kMap && map.embedding.defined()) {
     if (!cpu_float(map.key) || !cpu_float(map.value) || !cpu_float(map.mask)) return false;
     if (map.key.dim() != 3 || map.key.size(0) != b || map.key.size(2) != c.embed || map.key.size(1) <= 0) return false;
@@ -445,9 +431,12 @@ std::optional<PolicyStep> FastImapStep::try_step(const ImapNetImpl& net, const t
   const long b = states_in.size(0), a = states_in.size(1), hd = w.c.hidden;
   const auto states = states_in.contiguous(), attr = attr_in.contiguous(), mask = mask_in.contiguous();
   const auto hidden = hidden_in.contiguous();
-  const bool use_map = w.c.variant == Variant::kMap && map.embedding.defined();
-  torch::Tensor key, value, map_mask;
+  const bool use_map =
+      w.c.variant == Variant::kMap && (w.c.local ? map.points.defined() : map.embedding.defined());
+  torch::Tensor key, value, map_mask, points, dirs, point_mask;
   if (use_map) key = map.key.contiguous(), value = map.value.contiguous(), map_mask = map.mask.contiguous();
+  if (use_map && w.c.local)
+    points = map.points.contiguous(), dirs = map.dirs.contiguous(), point_mask = map.point_mask.contiguous();
   PolicyStep out;
   out.hidden = torch::empty({b, a, hd});
   out.mu = torch::empty({b, a, kActionDim});
@@ -460,7 +449,11 @@ std::optional<PolicyStep> FastImapStep::try_step(const ImapNetImpl& net, const t
               use_map ? map_mask.data_ptr<float>() : nullptr,
               use_map ? key.size(1) : 0,
               out.hidden.data_ptr<float>(),
-              out.mu.data_ptr<float>()};
+              out.mu.data_ptr<float>(),
+              points.defined() ? points.data_ptr<float>() : nullptr,
+              points.defined() ? dirs.data_ptr<float>() : nullptr,
+              points.defined() ? point_mask.data_ptr<float>() : nullptr,
+              points.defined() ? points.size(2) : 0};
   at::parallel_for(0, b, 1, [&](long s0, long s1) { w.run_chunk(io, s0, s1, a); });
   return out;
 }

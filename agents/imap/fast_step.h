@@ -1,6 +1,6 @@
 #pragma once
 // An inference-only implementation of ImapNetImpl::step (imap_model.cc) on the module's own
-// parameters. ImapNetImpl::step runs it by itself when autograd is off (NoGradGuard or
+// parameters, for both architectures (the local modules live in fast_step_local.cc). ImapNetImpl::step runs it by itself when autograd is off (NoGradGuard or
 // InferenceMode) and the inputs are CPU float32; with autograd on (training) the LibTorch-op
 // path runs, unchanged. Same maths, same weights, outputs equal to ~1e-6 (a few sums run in
 // another order); tests/agents/imap/fast_step_test.cc holds it to 1e-5.

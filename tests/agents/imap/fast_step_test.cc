@@ -1,5 +1,5 @@
 // The inference-only policy step (agents/imap/fast_step.h) against the LibTorch-op step it
-// replaces at inference: equal to 1e-5 for every variant on batches with padding agents and
+// replaces at inference: equal to 1e-5 for every variant of both architectures on batches with padding agents and
 // masked map points; with autograd on ImapNet::step must still be the torch path, bit for bit;
 // weight changes must reach the fast step.
 #include "agents/imap/fast_step.h"
@@ -72,11 +72,22 @@ void expect_fast_equals_torch(ImapNet& net, const Inputs& in) {
   EXPECT_FALSE(fast.mu.requires_grad());
 }
 
-class FastStepVariants : public ::testing::TestWithParam<Variant> {};
+// Every variant of both architectures (the paper's letter and the local one).
+struct Arch {
+  Variant variant;
+  bool local;
+};
+class FastStepVariants : public ::testing::TestWithParam<Arch> {
+ protected:
+  ImapNet net(ImapConfig c = {}) {
+    c.local = GetParam().local;
+    return make_net(GetParam().variant, c);
+  }
+};
 
 TEST_P(FastStepVariants, EqualsTheTorchStepOnPaddedBatchesOf1And5) {
   torch::set_num_threads(1);
-  auto net = make_net(GetParam());
+  auto net = this->net();
   for (long b : {1L, 5L}) {
     SCOPED_TRACE(b);
     const auto in = random_inputs(b, 8, 12, 6, 10 + b);
@@ -88,7 +99,7 @@ TEST_P(FastStepVariants, EqualsTheTorchStepOnPaddedBatchesOf1And5) {
 TEST_P(FastStepVariants, EqualsTheTorchStepAtOtherSizesAndOnTwoThreads) {
   ImapConfig c;
   c.hidden = 24, c.gnn_width = 8, c.embed = 32, c.intent_heads = 4, c.gnn_iterations = 3, c.damping = 0.3;
-  auto net = make_net(GetParam(), c);
+  auto net = this->net(c);
   const auto in = random_inputs(7, 5, 3, 4, 21, c.hidden);
   torch::set_num_threads(2);  // scenes split over two threads
   expect_fast_equals_torch<c10::InferenceMode>(net, in);
@@ -98,7 +109,7 @@ TEST_P(FastStepVariants, EqualsTheTorchStepAtOtherSizesAndOnTwoThreads) {
 
 TEST_P(FastStepVariants, NonContiguousInputsTakeTheFastPathToo) {
   torch::set_num_threads(1);
-  auto net = make_net(GetParam());
+  auto net = this->net();
   auto in = random_inputs(3, 6, 5, 4, 31);
   // states of one time step of a [B, A, T, 5] window, as rollout's history encoding passes them
   auto window = torch::randn({3, 6, 4, 5});
@@ -112,7 +123,7 @@ TEST_P(FastStepVariants, NonContiguousInputsTakeTheFastPathToo) {
 // With autograd on, step is torch_step: the same values bit for bit and the same gradients.
 TEST_P(FastStepVariants, GradModeRunsTheTorchPathBitForBit) {
   torch::set_num_threads(1);
-  auto net = make_net(GetParam());
+  auto net = this->net();
   const auto in = random_inputs(5, 8, 12, 6, 41);
   const auto map = net->encode_map(in.points, in.pmask);
   EXPECT_FALSE(net->uses_fast_step(in.states, in.attr, in.mask, in.hidden, map));
@@ -133,8 +144,38 @@ TEST_P(FastStepVariants, GradModeRunsTheTorchPathBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllVariants, FastStepVariants,
-                         ::testing::Values(Variant::kNoInteract, Variant::kInteract, Variant::kMap),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         ::testing::Values(Arch{Variant::kNoInteract, false}, Arch{Variant::kInteract, false},
+                                           Arch{Variant::kMap, false}, Arch{Variant::kNoInteract, true},
+                                           Arch{Variant::kInteract, true}, Arch{Variant::kMap, true}),
+                         [](const auto& info) {
+                           return std::string(info.param.local ? "local_" : "paper_") + std::string(to_string(info.param.variant));
+                         });
+
+// The local map attention of the fast step sees the agent-relative geometry: moving one agent
+// next to a lane changes its output as the torch path says (not only through the scene-level
+// keys), and the attention diagnostics, which only the torch path records, turn the fast path off.
+TEST(FastStep, LocalMapGeometryFollowsTheAgentAndStatsUseTheTorchPath) {
+  torch::set_num_threads(1);
+  ImapConfig c;
+  c.local = true;
+  auto net = make_net(Variant::kMap, c);
+  auto in = random_inputs(2, 6, 5, 4, 71);
+  torch::NoGradGuard g;
+  const auto map = net->encode_map(in.points, in.pmask);
+  const auto before = net->step(in.states, in.attr, in.mask, in.hidden, map);
+  in.states[0][0][0] += 3.0;  // agent 0 of scene 0 moves 3 m
+  const auto after = net->step(in.states, in.attr, in.mask, in.hidden, map);
+  const auto ref = net->torch_step(in.states, in.attr, in.mask, in.hidden, map);
+  EXPECT_GT(max_diff(before.mu[0][0], after.mu[0][0]), 1e-4);
+  EXPECT_LE(max_diff(after.mu, ref.mu), kTol);
+  AttentionStats stats;
+  net->set_attention_stats(&stats);
+  EXPECT_FALSE(net->uses_fast_step(in.states, in.attr, in.mask, in.hidden, map));
+  net->step(in.states, in.attr, in.mask, in.hidden, map);
+  EXPECT_GT(stats.map_agents, 0);
+  net->set_attention_stats(nullptr);
+  EXPECT_TRUE(net->uses_fast_step(in.states, in.attr, in.mask, in.hidden, map));
+}
 
 // The fast step reads the parameters in place: an optimizer step (which writes through
 // Tensor::data(), bypassing the version counter), an in-place edit of one element and a copy_

@@ -1,0 +1,115 @@
+#pragma once
+// Private to agents/imap: what fast_step.cc (the paper's architecture) and fast_step_local.cc
+// (the local one) share: in-place views of the module's linear layers, the GEMM helper, the
+// step's inputs and outputs as raw pointers, and FastImapStep::Weights.
+#include <cblas.h>
+
+#include <algorithm>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "agents/imap/fast_step.h"
+
+namespace imapsim::imap {
+namespace fast {
+
+// Scenes per inner block of a thread's chunk: bounds the scratch memory (about 4 MB per thread
+// at the paper's sizes and 8 agents) whatever the batch, and keeps a block's edge tensors in cache.
+inline constexpr long kBlockScenes = 64;
+// Width of the policy head's hidden layers (fixed in ImapNetImpl's constructor).
+inline constexpr long kHeadWidth = 64;
+inline constexpr long kMaxEmbed = 256;
+
+// A linear layer read in place: out = in W^T + bias with W the [n, k] block of a row-major
+// weight whose rows are `ld` floats apart (a column block of a wider weight).
+struct Linear {
+  const float* w = nullptr;
+  long n = 0, k = 0, ld = 0;
+  const float* bias = nullptr;  // [n] or null
+};
+
+inline bool usable(const torch::Tensor& t) {
+  return t.defined() && t.device().is_cpu() && t.scalar_type() == torch::kFloat32 && t.is_contiguous();
+}
+
+// Columns [c0, c0 + k) of weight [n, K] (and its bias, or none).
+inline Linear block(const torch::Tensor& w, long c0, long k, const torch::Tensor& bias = {}) {
+  return {w.data_ptr<float>() + c0, w.size(0), k, w.size(1), bias.defined() ? bias.data_ptr<float>() : nullptr};
+}
+inline Linear whole(const torch::nn::Linear& l) { return block(l->weight, 0, l->weight.size(1), l->bias); }
+
+// out[r, :] (=|+=) in[r, :] W^T (+ bias) for `rows` rows; like ATen's addmm: the bias is written
+// first and the product added with beta = 1.
+inline void linear(long rows, const float* in, long ld_in, const Linear& l, float* out, long ld_out,
+                   bool accumulate = false) {
+  float beta = accumulate ? 1.0f : 0.0f;
+  if (!accumulate && l.bias) {
+    for (long r = 0; r < rows; ++r) std::copy(l.bias, l.bias + l.n, out + r * ld_out);
+    beta = 1.0f;
+  }
+  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(rows), static_cast<int>(l.n),
+              static_cast<int>(l.k), 1.0f, in, static_cast<int>(ld_in), l.w, static_cast<int>(l.ld), beta, out,
+              static_cast<int>(ld_out));
+}
+
+inline void relu_inplace(float* x, long n) {
+  for (long k = 0; k < n; ++k) x[k] = std::max(x[k], 0.0f);
+}
+
+// Bump allocation from a thread's scratch vector (sized once per block).
+class Scratch {
+ public:
+  Scratch(std::vector<float>& storage, std::size_t need) {
+    if (storage.size() < need) storage.resize(need);
+    next_ = storage.data();
+  }
+  float* take(long n) {
+    float* p = next_;
+    next_ += n;
+    return p;
+  }
+
+ private:
+  float* next_;
+};
+
+struct Io {
+  const float *states, *attr, *mask, *hidden, *key, *value, *map_mask;
+  long polylines;
+  float *hidden_out, *mu;
+  // Local architecture's map geometry: points and directions [B, L, P, 2], point mask [B, L, P].
+  const float *points = nullptr, *dirs = nullptr, *point_mask = nullptr;
+  long points_per_segment = 0;
+};
+
+}  // namespace fast
+
+struct FastImapStep::Weights {
+  using Linear = fast::Linear;
+  using Io = fast::Io;
+  ImapConfig c;
+  Linear solo1, solo2, node_enc, edge_i, edge_j, edge_e, node_n, node_e, dec, qkv, intent_out, map_q;
+  Linear ih_inter, ih_intent, ih_map, hh, head1, head2, head3;
+  const float *edge_enc_w = nullptr, *edge_enc_b = nullptr, *edge_b = nullptr, *node_b = nullptr;
+  // Local architecture: GRU input weights over the whole skip-path input (with the bias; the
+  // three module blocks above then carry none), the [g, 8] edge encoder, the edge score, the
+  // intent heads' distance slopes softplus(intent_prior) and the map geometry layers.
+  Linear ih_all, edge_enc, map_geo1, map_geo2, map_geo_value;
+  const float *edge_score_w = nullptr, *edge_score_b = nullptr;
+  std::vector<float> intent_slope;
+
+  void run_chunk(const Io& io, long s0, long s1, long a) const;
+  void inter_gnn(const Io& io, long s0, long scenes, long a, const float* x, float* out, float* nodes, float* e,
+                 float* pre) const;
+  // distance [scenes, a, a] (local: subtracted per head as intent_slope[h] * d / agent_prior_m)
+  // or null (the paper's letter).
+  void intent_attention(const Io& io, long s0, long scenes, long a, const float* qkv, float* logits, float* out,
+                        const float* distance = nullptr) const;
+  void map_attention(const Io& io, long s0, long scenes, long a, const float* q, float* logits, float* out) const;
+  // fast_step_local.cc: the GRU input gi [rows, 3 hidden] of the local architecture from the
+  // scaled, masked node inputs x [rows, 11].
+  void local_input(const Io& io, long s0, long scenes, long a, const float* x, float* gi) const;
+};
+
+}  // namespace imapsim::imap

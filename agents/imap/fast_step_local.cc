@@ -1,0 +1,279 @@
+// The inference-only step of the local architecture (ImapNetImpl::local_input and what it calls,
+// imap_model.cc), in the style of fast_step.cc: one GEMM per linear layer on a block's rows,
+// fused loops for the per-pair and per-segment terms, softmaxes in place. The maths follows the
+// torch path term by term and in the same order of additions, so the two agree to ~1e-6
+// (tests/agents/imap/fast_step_test.cc holds them to 1e-5).
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "agents/imap/fast_step_internal.h"
+#include "agents/imap/torch_unicycle.h"
+
+namespace imapsim::imap {
+
+using namespace fast;
+
+namespace {
+
+constexpr float kMaskedLogit = -1e9f;  // as imap_model.cc: exp underflows to exactly 0
+
+// Softmax of v[0..n) in place (max-subtracted, as torch's).
+void softmax_inplace(float* v, long n) {
+  float top = -std::numeric_limits<float>::infinity();
+  for (long k = 0; k < n; ++k) top = std::max(top, v[k]);
+  float sum = 0.0f;
+  for (long k = 0; k < n; ++k) sum += v[k] = std::exp(v[k] - top);
+  for (long k = 0; k < n; ++k) v[k] /= sum;
+}
+
+}  // namespace
+
+void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long a, const float* x,
+                                        float* gi) const {
+  const long rows = scenes * a, pairs = rows * a, e = c.embed, g = c.gnn_width, hd = c.hidden, r0 = s0 * a;
+  const long l = io.points ? io.polylines : 0, p = io.points_per_segment;
+  constexpr long kIn = kAgentFeatureDim, kGeo = kMapGeometryDim, kEdge = kEdgeFeatureDim;
+  thread_local std::vector<float> storage;
+  // Every take() below, counted by shape.
+  Scratch scratch(storage, static_cast<std::size_t>(rows * (14 * e + 5 * g + 6 + kGeo) +
+                                                    pairs * (kEdge + 3 + 2 * g + c.intent_heads) +
+                                                    a * l * (kGeo + 3) + 2 * l * p + 2 * l));
+
+  // Skip path: No Interact.'s encoder, through the whole GRU input block (with its bias).
+  float* t1 = scratch.take(rows * 3 * e);
+  float* t2 = scratch.take(rows * 3 * e);
+  linear(rows, x, kIn, solo1, t1, 3 * e);
+  relu_inplace(t1, rows * 3 * e);
+  linear(rows, t1, 3 * e, solo2, t2, 3 * e);
+  relu_inplace(t2, rows * 3 * e);
+  linear(rows, t2, 3 * e, ih_all, gi, 3 * hd);
+  if (c.variant == Variant::kNoInteract) return;
+
+  // Masked states, as torch_step's s = states * mask.
+  float* s = scratch.take(rows * 5);
+  for (long r = 0; r < rows; ++r)
+    for (long k = 0; k < 5; ++k) s[r * 5 + k] = io.states[(r0 + r) * 5 + k] * io.mask[r0 + r];
+
+  // Pair geometry (ImapNetImpl::pair_geometry): receiver-frame features of j seen from i.
+  float* feat = scratch.take(pairs * kEdge);
+  float* dist = scratch.take(pairs);
+  float* bias = scratch.take(pairs);
+  float* any = scratch.take(rows);
+  const float prior_m = static_cast<float>(c.agent_prior_m);
+  for (long sc = 0; sc < scenes; ++sc)
+    for (long i = 0; i < a; ++i) {
+      const float* si = s + (sc * a + i) * 5;
+      const float mi = io.mask[r0 + sc * a + i];
+      float neighbours = 0.0f;
+      for (long j = 0; j < a; ++j) {
+        const float* sj = s + (sc * a + j) * 5;
+        const long q = (sc * a + i) * a + j;
+        const float dx = sj[kX] - si[kX], dy = sj[kY] - si[kY];
+        const float ci = si[kCos], sni = si[kSin], cj = sj[kCos], snj = sj[kSin];
+        const float lx = ci * dx + sni * dy, ly = ci * dy - sni * dx;
+        const float d = std::sqrt(dx * dx + dy * dy + 1e-4f);
+        const float crel = ci * cj + sni * snj, srel = ci * snj - sni * cj;
+        const float rvx = sj[kSpeed] * crel - si[kSpeed], rvy = sj[kSpeed] * srel;
+        const float gd = 1.0f / (1.0f + d / 20.0f);
+        const float ahead = std::exp(-ly * ly / 4.0f) * std::exp(-lx / 20.0f) * (lx > 0 ? 1.0f : 0.0f);
+        float* f = feat + q * kEdge;
+        f[0] = lx * gd / 10.0f, f[1] = ly * gd / 10.0f, f[2] = rvx / 10.0f, f[3] = rvy / 10.0f;
+        f[4] = crel, f[5] = srel, f[6] = std::exp(-d / 10.0f), f[7] = ahead;
+        dist[q] = d;
+        const float nb = i == j ? 0.0f : mi * io.mask[r0 + sc * a + j];
+        neighbours += nb;
+        bias[q] = (1.0f - nb) * kMaskedLogit - d / prior_m;
+      }
+      any[sc * a + i] = neighbours > 0 ? 1.0f : 0.0f;
+    }
+
+  // InterGNN with the attention-weighted mean over neighbours (ImapNetImpl::local_inter_gnn).
+  const float keep = static_cast<float>(1.0 - c.damping), mix = static_cast<float>(c.damping);
+  float* n = scratch.take(rows * g);
+  float* n_next = scratch.take(rows * g);
+  float* ni = scratch.take(rows * g);
+  float* nj = scratch.take(rows * g);
+  float* mj = scratch.take(rows * g);
+  float* edges = scratch.take(pairs * g);
+  float* pre = scratch.take(pairs * g);
+  float* w = scratch.take(pairs);
+  linear(rows, x, kIn, node_enc, n, g);
+  relu_inplace(n, rows * g);
+  linear(pairs, feat, kEdge, edge_enc, edges, g);
+  relu_inplace(edges, pairs * g);
+  for (int it = 0; it < c.gnn_iterations; ++it) {
+    linear(rows, n, g, edge_i, ni, g);
+    linear(rows, n, g, edge_j, nj, g);
+    linear(pairs, edges, g, edge_e, pre, g);
+    for (long sc = 0; sc < scenes; ++sc)
+      for (long i = 0; i < a; ++i)
+        for (long j = 0; j < a; ++j) {
+          const long k0 = ((sc * a + i) * a + j) * g;
+          const float* vi = ni + (sc * a + i) * g;
+          const float* vj = nj + (sc * a + j) * g;
+          for (long k = 0; k < g; ++k) {
+            const float v = std::max(pre[k0 + k] + vi[k] + vj[k] + edge_b[k], 0.0f);
+            edges[k0 + k] = keep * edges[k0 + k] + mix * v;
+          }
+        }
+    // w_ij = softmax_j(score(e_ij) + bias_ij), zero for an agent without neighbours.
+    for (long q = 0; q < pairs; ++q) {
+      float score = edge_score_b[0];
+      const float* eq = edges + q * g;
+      for (long k = 0; k < g; ++k) score += eq[k] * edge_score_w[k];
+      w[q] = score + bias[q];
+    }
+    for (long r = 0; r < rows; ++r) {
+      softmax_inplace(w + r * a, a);
+      for (long j = 0; j < a; ++j) w[r * a + j] *= any[r];
+    }
+    linear(rows, n, g, node_n, mj, g);
+    linear(pairs, edges, g, node_e, pre, g);
+    for (long sc = 0; sc < scenes; ++sc)
+      for (long i = 0; i < a; ++i) {
+        const long r = sc * a + i;
+        float* acc = n_next + r * g;
+        std::fill(acc, acc + g, 0.0f);
+        for (long j = 0; j < a; ++j) {
+          const float wij = w[r * a + j];
+          const long k0 = (r * a + j) * g;
+          const float* vj = mj + (sc * a + j) * g;
+          for (long k = 0; k < g; ++k) acc[k] += wij * std::max(pre[k0 + k] + vj[k] + node_b[k], 0.0f);
+        }
+        const float* nn = n + r * g;
+        for (long k = 0; k < g; ++k) acc[k] = keep * nn[k] + mix * acc[k];
+      }
+    std::swap(n, n_next);
+  }
+  float* inter = scratch.take(rows * e);
+  linear(rows, n, g, dec, inter, e);
+  relu_inplace(inter, rows * e);
+  linear(rows, inter, e, ih_inter, gi, 3 * hd, true);
+
+  // IntentAttention with the per-head distance prior, through its output projection.
+  float* qkv_out = scratch.take(rows * 3 * e);
+  float* att = scratch.take(rows * e);
+  float* att_out = scratch.take(rows * e);
+  float* att_logits = scratch.take(pairs * c.intent_heads);
+  linear(rows, io.hidden + r0 * hd, hd, qkv, qkv_out, 3 * e);
+  intent_attention(io, s0, scenes, a, qkv_out, att_logits, att, dist);
+  linear(rows, att, e, intent_out, att_out, e);
+  linear(rows, att_out, e, ih_intent, gi, 3 * hd, true);
+  if (!l) return;
+
+  // MapAttention over agent-relative geometry (ImapNetImpl::local_map_attention). Laid out as
+  // structure of arrays over the (agent, segment) pairs of a scene, so that the loops below
+  // vectorise: squared distances to every point (invalid points infinitely far), the argmin per
+  // segment (point 0 when none is valid, as in the torch path), the geometry in the agent's
+  // frame, the transcendentals in ATen's vectorised kernels, the geometry MLP unrolled over its
+  // 16 hidden units.
+  float* q = scratch.take(rows * e);
+  float* mapped = scratch.take(rows * e);
+  float* px = scratch.take(l * p);
+  float* py = scratch.take(l * p);
+  float* __restrict best_d = scratch.take(l);
+  float* __restrict best = scratch.take(l);
+  const long pairs_m = a * l;  // per scene
+  float* geo[kGeo];
+  for (auto& col : geo) col = scratch.take(pairs_m);
+  float* seg_dist = scratch.take(pairs_m);
+  float* score = scratch.take(pairs_m);
+  float* lg = scratch.take(pairs_m);
+  float* gsum = scratch.take(a * kGeo);
+  linear(rows, inter, e, map_q, q, e);
+  const float sqrt_e = static_cast<float>(std::sqrt(static_cast<double>(e)));
+  const float map_prior_m = static_cast<float>(c.map_prior_m);
+  const float inf = std::numeric_limits<float>::infinity();
+  const long hidden_geo = map_geo1.n;
+  for (long sc = 0; sc < scenes; ++sc) {
+    const long b = s0 + sc;
+    const float* pts = io.points + b * l * p * 2;
+    const float* dirs = io.dirs + b * l * p * 2;
+    const float* pmask = io.point_mask + b * l * p;
+    const float* mm = io.map_mask + b * l;
+    // Points transposed to [P, L]: the argmin then runs over 8 or 16 segments at once.
+    for (long li = 0; li < l; ++li)
+      for (long k = 0; k < p; ++k) {
+        const long src = li * p + k;
+        const bool valid = pmask[src] >= 0.5f;
+        px[k * l + li] = valid ? pts[2 * src] : inf, py[k * l + li] = valid ? pts[2 * src + 1] : inf;
+      }
+    for (long i = 0; i < a; ++i) {
+      const float* si = s + (sc * a + i) * 5;
+      const float ax = si[kX], ay = si[kY], co = si[kCos], sn = si[kSin];
+      std::fill(best_d, best_d + l, inf);
+      std::fill(best, best + l, 0.0f);
+      for (long k = 0; k < p; ++k) {
+        const float* __restrict xk = px + k * l;
+        const float* __restrict yk = py + k * l;
+        // Arithmetic rather than a select on a float index, which GCC vectorises.
+        const float kk = static_cast<float>(k);
+        for (long li = 0; li < l; ++li) {
+          const float dx = xk[li] - ax, dy = yk[li] - ay;
+          const float dd = dx * dx + dy * dy;
+          const float closer = static_cast<float>(dd < best_d[li]);
+          best[li] += closer * (kk - best[li]);
+          best_d[li] = std::min(dd, best_d[li]);
+        }
+      }
+      for (long li = 0; li < l; ++li) {
+        const long pt = li * p + static_cast<long>(best[li]);
+        const float dx = pts[2 * pt] - ax, dy = pts[2 * pt + 1] - ay;
+        const float* u = dirs + 2 * pt;
+        const long m = i * l + li;
+        const float d = std::sqrt(dx * dx + dy * dy + 1e-4f);
+        geo[0][m] = (co * dx + sn * dy) / 20.0f, geo[1][m] = (co * dy - sn * dx) / 5.0f;
+        geo[2][m] = co * u[0] + sn * u[1], geo[3][m] = co * u[1] - sn * u[0], geo[4][m] = -d / 5.0f;
+        seg_dist[m] = d;
+      }
+    }
+    torch::from_blob(geo[0], {pairs_m}).tanh_();
+    torch::from_blob(geo[1], {pairs_m}).tanh_();
+    torch::from_blob(geo[4], {pairs_m}).exp_();
+    // score = map_geo2(relu(map_geo1(geo))).
+    std::fill(score, score + pairs_m, map_geo2.bias[0]);
+    for (long k = 0; k < hidden_geo; ++k) {
+      const float* w1 = map_geo1.w + k * map_geo1.ld;
+      const float b1 = map_geo1.bias[k], w2 = map_geo2.w[k];
+      for (long m = 0; m < pairs_m; ++m) {
+        float v = b1;
+        for (long f = 0; f < kGeo; ++f) v += w1[f] * geo[f][m];
+        score[m] += w2 * std::max(v, 0.0f);
+      }
+    }
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(a), static_cast<int>(l),
+                static_cast<int>(e), 1.0f, q + sc * a * e, static_cast<int>(e), io.key + b * l * e,
+                static_cast<int>(e), 0.0f, lg, static_cast<int>(l));
+    for (long i = 0; i < a; ++i) {
+      for (long li = 0; li < l; ++li) {
+        const long m = i * l + li;
+        lg[m] = lg[m] / sqrt_e + score[m] - seg_dist[m] / map_prior_m + (1.0f - mm[li]) * kMaskedLogit;
+      }
+      softmax_inplace(lg + i * l, l);
+    }
+    float any_map = 0;
+    for (long li = 0; li < l; ++li) any_map += mm[li];
+    float* out = mapped + sc * a * e;
+    if (!(any_map > 0)) {
+      std::fill(out, out + a * e, 0.0f);
+      continue;
+    }
+    // out = w V + map_geo_value(sum_l w_l geo_l).
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(a), static_cast<int>(e),
+                static_cast<int>(l), 1.0f, lg, static_cast<int>(l), io.value + b * l * e,
+                static_cast<int>(e), 0.0f, out, static_cast<int>(e));
+    for (long i = 0; i < a; ++i)
+      for (long f = 0; f < kGeo; ++f) {
+        float sum = 0.0f;
+        for (long li = 0; li < l; ++li) sum += lg[i * l + li] * geo[f][i * l + li];
+        gsum[i * kGeo + f] = sum;
+      }
+    linear(a, gsum, kGeo, map_geo_value, out, e, /*accumulate=*/true);
+    for (long i = 0; i < a; ++i)
+      for (long k = 0; k < e; ++k) out[i * e + k] += map_geo_value.bias[k];
+  }
+  linear(rows, mapped, e, ih_map, gi, 3 * hd, true);
+}
+
+}  // namespace imapsim::imap
