@@ -75,6 +75,7 @@ SceneDrawing describe_scene(const Scenario& scenario, const EnvState& state,
     }
   }
   if (ego) d.agents.push_back(std::move(*ego));
+  d.traffic_lights = traffic_lights_at(scenario, state.step);
   return d;
 }
 
@@ -98,6 +99,16 @@ SceneDrawing describe_log_step(const Scenario& scenario, int step) {
                       : -1;
   const std::vector<std::string> roles(n, "log_replay");
   return describe_scene(scenario, state, roles, ego);
+}
+
+std::vector<TrafficLightDrawing> traffic_lights_at(const Scenario& scenario, int step) {
+  std::vector<TrafficLightDrawing> lights;
+  lights.reserve(scenario.traffic_lights.size());
+  for (const TrafficLight& l : scenario.traffic_lights) {
+    const bool observed = step >= 0 && static_cast<std::size_t>(step) < l.state.size();
+    lights.push_back({l.lane_id, l.stop_point_m, observed ? l.state[step] : SignalState::kUnknown});
+  }
+  return lights;
 }
 
 TrajectoryOverlay log_future_overlay(const Scenario& scenario, int track_index, int from_step,

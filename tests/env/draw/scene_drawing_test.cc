@@ -88,6 +88,49 @@ TEST(DescribeLogStep, DrawsValidTracksAsLogReplay) {
   EXPECT_THROW(describe_log_step(s, -1), Error);
 }
 
+// Two lights: one observed over the whole log, one whose state vector stops after step 0.
+Scenario with_lights() {
+  Scenario s = three_tracks();
+  s.traffic_lights.push_back({21, {5.0, 1.0}, {SignalState::kGo, SignalState::kCaution, SignalState::kStop}});
+  s.traffic_lights.push_back({22, {6.0, -1.0}, {SignalState::kArrowGo}});
+  return s;
+}
+
+TEST(TrafficLightsAt, StateAtTheStepAndUnknownPastTheVector) {
+  const Scenario s = with_lights();
+  const auto at1 = traffic_lights_at(s, 1);
+  ASSERT_EQ(at1.size(), 2u);
+  EXPECT_EQ(at1[0].lane_id, 21);
+  EXPECT_EQ(at1[0].stop_point_m, (Vec2{5.0, 1.0}));
+  EXPECT_EQ(at1[0].state, SignalState::kCaution);
+  EXPECT_EQ(at1[1].state, SignalState::kUnknown) << "past the end of its states";
+  EXPECT_EQ(traffic_lights_at(s, 0)[1].state, SignalState::kArrowGo);
+  for (int step : {-1, 3, 1000})
+    for (const TrafficLightDrawing& l : traffic_lights_at(s, step)) EXPECT_EQ(l.state, SignalState::kUnknown) << step;
+  EXPECT_TRUE(traffic_lights_at(three_tracks(), 0).empty());
+}
+
+TEST(DescribeScene, CarriesTrafficLightsAtTheStateStep) {
+  const Scenario s = with_lights();
+  const SceneDrawing d = describe_scene(s, state_of(s, 2), {}, 0);
+  ASSERT_EQ(d.traffic_lights.size(), 2u);
+  EXPECT_EQ(d.traffic_lights[0].state, SignalState::kStop);
+  EXPECT_EQ(d.traffic_lights[1].state, SignalState::kUnknown);
+  // An episode running past the log keeps drawing (its lights unknown), never throws.
+  EnvState late = state_of(s, 2);
+  late.step = 50;
+  EXPECT_EQ(describe_scene(s, late, {}, 0).traffic_lights[0].state, SignalState::kUnknown);
+}
+
+TEST(DescribeLogStep, CarriesTrafficLightsAtTheStep) {
+  const Scenario s = with_lights();
+  const SceneDrawing d = describe_log_step(s, 0);
+  ASSERT_EQ(d.traffic_lights.size(), 2u);
+  EXPECT_EQ(d.traffic_lights[0].state, SignalState::kGo);
+  EXPECT_EQ(d.traffic_lights[1].state, SignalState::kArrowGo);
+  EXPECT_EQ(describe_log_step(s, 1).traffic_lights[0].state, SignalState::kCaution);
+}
+
 TEST(LogFutureOverlay, SkipsInvalidStepsAndStopsAtCount) {
   const Scenario s = three_tracks();
   const TrajectoryOverlay o = log_future_overlay(s, 1, 0, 10);
