@@ -12,7 +12,7 @@ inline constexpr int kGlyphHeight = 7;
 inline constexpr int kGlyphAdvance = 6;  // one blank column between glyphs
 
 // Row bits of character c: bit (4 - col) of row[r] is the pixel at (r, col), row 0 at the top.
-// Covers digits, A-Z, a few lower-case letters (others fall back to upper case) and
+// Covers digits, A-Z, a-z but q (legend labels are lower case; q falls back to Q) and
 // " .,:;-+=/()#%_<>'!?"; anything else draws as '?'.
 struct Glyph {
   std::uint8_t rows[kGlyphHeight];

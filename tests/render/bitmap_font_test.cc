@@ -21,6 +21,19 @@ TEST(BitmapFont, LabelGlyphsAreDistinctAndNonEmpty) {
   }
 }
 
+TEST(BitmapFont, LegendLowerCaseHasItsOwnGlyphs) {
+  // Legend labels ("constant velocity", "flashing amber") are lower case: each letter they
+  // use needs a glyph of its own, distinct from the others and from its upper case.
+  const std::string chars = "abcdefghijklmnoprstuvwxyz";
+  std::set<std::string> seen;
+  for (char c : chars) {
+    const font::Glyph& g = font::glyph(c);
+    EXPECT_NE(&g, &font::glyph(static_cast<char>(c - 'a' + 'A'))) << "'" << c << "' falls back to upper case";
+    EXPECT_TRUE(seen.insert(std::string(reinterpret_cast<const char*>(g.rows), font::kGlyphHeight)).second)
+        << "glyph '" << c << "' repeats another";
+  }
+}
+
 TEST(BitmapFont, UnknownFallsBackAndWidthCounts) {
   EXPECT_EQ(&font::glyph('~'), &font::glyph('?'));
   EXPECT_EQ(&font::glyph('q'), &font::glyph('Q'));
