@@ -52,4 +52,19 @@ LineStyle overlay_style(OverlayKind kind) {
   return {{0, 0, 0}, 1.0f, 1.0f, false};
 }
 
+SignalStyle signal_style(SignalState state) {
+  switch (state) {
+    case SignalState::kStop: return {kSignalRed, SignalShape::kDisc, false};
+    case SignalState::kCaution: return {kSignalAmber, SignalShape::kDisc, false};
+    case SignalState::kGo: return {kSignalGreen, SignalShape::kDisc, false};
+    case SignalState::kArrowStop: return {kSignalRed, SignalShape::kArrow, false};
+    case SignalState::kArrowCaution: return {kSignalAmber, SignalShape::kArrow, false};
+    case SignalState::kArrowGo: return {kSignalGreen, SignalShape::kArrow, false};
+    case SignalState::kFlashingStop: return {kSignalRed, SignalShape::kDisc, true};
+    case SignalState::kFlashingCaution: return {kSignalAmber, SignalShape::kDisc, true};
+    case SignalState::kUnknown: break;
+  }
+  return {kSignalUnknown, SignalShape::kDisc, false};
+}
+
 }  // namespace imapsim

@@ -33,4 +33,28 @@ LineStyle road_style(RoadType type);
 bool road_fill(RoadType type, Rgb& fill);
 LineStyle overlay_style(OverlayKind kind);
 
+// Rings around an agent's box: collided wins over offroad (only one ring is drawn).
+inline constexpr Rgb kCollidedRing{0, 0, 0};
+inline constexpr Rgb kOffroadRing{230, 0, 230};
+inline constexpr float kCollidedRingPx = 3.0f;  // at 512 pixels, like LineStyle::width_px
+inline constexpr float kOffroadRingPx = 2.5f;
+
+// Traffic lights are drawn at their stop point, on top of agents so a car waiting at the line
+// never hides its signal: a disc for a round signal, an upward triangle for an arrow, an extra
+// ring in the signal colour around a flashing one, each with a dark housing outline. Red /
+// amber / green by meaning; grey for kUnknown (the log did not observe the light then, or the
+// episode ran past the log): drawn rather than skipped so one still sees where a light is.
+enum class SignalShape : std::uint8_t { kDisc, kArrow };
+struct SignalStyle {
+  Rgb colour;
+  SignalShape shape = SignalShape::kDisc;
+  bool flashing = false;
+};
+SignalStyle signal_style(SignalState state);
+inline constexpr Rgb kSignalRed{235, 28, 28};
+inline constexpr Rgb kSignalAmber{255, 176, 0};
+inline constexpr Rgb kSignalGreen{0, 200, 83};
+inline constexpr Rgb kSignalUnknown{160, 160, 160};
+inline constexpr Rgb kSignalHousing{35, 35, 35};
+
 }  // namespace imapsim

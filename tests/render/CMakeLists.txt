@@ -5,6 +5,10 @@ imapsim_test(render_test
 imapsim_test(render_io_test
   SOURCES png_io_test.cc mp4_writer_test.cc output_path_test.cc lsan_suppressions.cc
   DEPS imapsim_render)
+# The legend's content and layout need no GL context.
+imapsim_test(render_legend_test
+  SOURCES legend_test.cc
+  DEPS imapsim_render)
 imapsim_test(render_chart_test
   SOURCES line_chart_test.cc
   DEPS imapsim_render)
