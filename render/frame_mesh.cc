@@ -9,7 +9,9 @@
 
 #include "env/core/error.h"
 #include "render/bitmap_font.h"
+#include "render/legend_mesh.h"
 #include "render/mesh_writer.h"
+#include "render/signal_marker.h"
 
 namespace imapsim {
 
@@ -204,9 +206,16 @@ void build_frame_mesh(const SceneDrawing& scene, const RenderOptions& o, FrameMe
     const Vec2 br = view.to_pixel(box_point(a.box, 0.35, -0.62));
     out.triangle(tip, bl, br, rgba(mix(fill, Rgb{255, 255, 255}, 0.6)));
     out.polyline(poly, std::max(1.0, 1.2 * u), rgba(mix(fill, Rgb{0, 0, 0}, 0.45)), true);
-    if (a.collided) out.polyline(poly, 3.0 * u, rgba(Rgb{0, 0, 0}), true);
-    else if (a.offroad) out.polyline(poly, 2.5 * u, rgba(Rgb{230, 0, 230}), true);
+    if (a.collided) out.polyline(poly, kCollidedRingPx * u, rgba(kCollidedRing), true);
+    else if (a.offroad) out.polyline(poly, kOffroadRingPx * u, rgba(kOffroadRing), true);
   }
+
+  // Traffic lights over the agents (render/style.h says why).
+  const double light_extent = signal_marker_extent(view, u);
+  const std::vector<Vec2> light_px = signal_marker_centres(scene.traffic_lights, view, light_extent);
+  for (std::size_t i = 0; i < light_px.size(); ++i)
+    if (std::isfinite(light_px[i].x) && std::isfinite(light_px[i].y))
+      draw_signal_marker(out, light_px[i], light_extent, scene.traffic_lights[i].state, u);
 
   // Labels. Text sizes are whole multiples of the 5x7 font so glyphs stay crisp.
   const Rgba ink = rgba(Rgb{25, 25, 25});
@@ -246,6 +255,7 @@ void build_frame_mesh(const SceneDrawing& scene, const RenderOptions& o, FrameMe
     out.rect(x0 + len_px - 1.5 * u, y_bar - 5 * u, x0 + len_px, y_bar + 1.5 * u, ink);
     out.text(label, x0, y_text, s, ink);
   }
+  if (o.show_legend) draw_legend(layout_legend(legend_entries(scene, view), o.width, o.height), o, out);
 }
 
 }  // namespace imapsim

@@ -17,7 +17,8 @@ struct FrameMesh {
 };
 
 // Triangles in drawing order (painter's algorithm): road fills, road lines by type (lanes
-// under road lines under edges), overlays, agents (ego last), labels. Geometry entirely
+// under road lines under edges), overlays, agents (ego last), traffic lights, labels, the
+// legend (render/legend.h). Geometry entirely
 // outside the frame is skipped. `mesh` is cleared first; its capacity is reused.
 void build_frame_mesh(const SceneDrawing& scene, const RenderOptions& options, FrameMesh& mesh);
 

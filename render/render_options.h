@@ -20,6 +20,9 @@ struct RenderOptions {
   bool show_ids = false;         // agent track ids beside their boxes
   bool show_time = true;         // "t = 1.2 s" at the top left
   bool show_scale_bar = true;    // bottom left
+  // Top right: one row per agent role, overlay kind, traffic-light state and collided /
+  // offroad ring the frame shows (render/legend.h). On for stills and videos alike.
+  bool show_legend = true;
   // Lines are anti-aliased by feathering (render/frame_mesh.cc) in any case; multisampling
   // also smooths box and triangle edges but costs about 3x the render time (llvmpipe offers
   // 4 samples). 0 or 1: off. Stills (imapsim render) use 4, videos 0.

@@ -49,7 +49,7 @@ TEST(FrameMesh, GroundTruthIsDashed) {
   TrajectoryOverlay t{OverlayKind::kGroundTruth, {{-30, 0}, {30, 0}}, std::nullopt};
   s.overlays.push_back(t);
   RenderOptions o;
-  o.show_time = o.show_scale_bar = false;
+  o.show_time = o.show_scale_bar = o.show_legend = false;  // count the line's triangles only
   FrameMesh dashed, solid;
   build_frame_mesh(s, o, dashed);
   s.overlays[0].kind = OverlayKind::kPrediction;
