@@ -92,7 +92,9 @@ std::string format_report(const PredictionReport& r, const SceneBootstrap& boot)
     }
     const auto ego = column_mean(row.sums, kEgo), oth = column_mean(row.sums, kOthers),
                mov = column_mean(row.sums, kMoving);
-    out << lpad(fmt(ego.ade), w1) << lpad(fmt(ego.fde), w1) << "  "
+    // The ego of SAMPP*(plan) follows its given logged future: no prediction to score.
+    const bool ego_given = row.spec.ego_future_is_input;
+    out << lpad(ego_given ? "input" : fmt(ego.ade), w1) << lpad(ego_given ? "input" : fmt(ego.fde), w1) << "  "
         << pad(with_interval(oth.ade, boot.interval(row.sums, kOthers, false)), w2)
         << pad(with_interval(oth.fde, boot.interval(row.sums, kOthers, true)), w2)
         << pad(with_interval(mov.ade, boot.interval(row.sums, kMoving, false)), w2)
@@ -108,6 +110,10 @@ std::string format_report(const PredictionReport& r, const SceneBootstrap& boot)
     if (!row.available) continue;
     out << pad(row.spec.label, w0);
     for (Column c : {kEgoMoving, kMovingOnLane, kMovingOffLane, kPedestrians}) {
+      if (c == kEgoMoving && row.spec.ego_future_is_input) {
+        out << pad("input (logged future given)", w2 + 8);
+        continue;
+      }
       const auto m = column_mean(row.sums, c);
       out << pad(with_interval(m.fde, boot.interval(row.sums, c, true)) + " (" + std::to_string(m.count) + ")", w2 + 8);
     }
@@ -145,7 +151,8 @@ nlohmann::json report_json(const PredictionReport& r, const SceneBootstrap& boot
     for (int c = 0; c < kNumColumns; ++c) {
       const auto col = static_cast<Column>(c);
       const std::string name = column_name(col);
-      if (!row.available) {
+      const bool ego_given = row.spec.ego_future_is_input && (col == kEgo || col == kEgoMoving);
+      if (!row.available || ego_given) {
         j["ade_" + name] = nullptr, j["fde_" + name] = nullptr;
         continue;
       }
@@ -166,6 +173,7 @@ nlohmann::json report_json(const PredictionReport& r, const SceneBootstrap& boot
         j["ade_" + name + "_minus_prev_ci95"] = interval(boot.paired_difference(row.sums, r.rows[prev].sums, col, false));
       }
     }
+    j["ego_future_is_input"] = row.spec.ego_future_is_input;
     j["seconds"] = row.seconds;
     rows.push_back(std::move(j));
   }

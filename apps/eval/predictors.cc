@@ -85,7 +85,7 @@ const std::vector<RowSpec>& table_rows() {
   static const std::vector<RowSpec> rows = {
       {"cv", "Const. velocity", ""},
       {"sampp", "SAMPP*", "sampp.pt"},
-      {"sampp_plan", "SAMPP*(plan)", "sampp_plan.pt"},
+      {"sampp_plan", "SAMPP*(plan)", "sampp_plan.pt", true},
       {"no_interact", "No Interact.", "imap_no_interact.pt"},
       {"interact", "+Interact.", "imap_interact.pt"},
       {"map", "+Map", "imap_map.pt"},

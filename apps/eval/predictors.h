@@ -42,6 +42,7 @@ struct RowSpec {
   std::string key;      // "cv", "sampp", "sampp_plan", "no_interact", "interact", "map", "map_nlls"
   std::string label;    // "SAMPP*", "+Map", ...
   std::string default_file;  // inside the models directory
+  bool ego_future_is_input = false;  // SAMPP*(plan): the ego's logged future is given, not predicted
 };
 const std::vector<RowSpec>& table_rows();
 

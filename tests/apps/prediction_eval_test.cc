@@ -212,9 +212,18 @@ TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
   missing.spec = table_rows()[1];
   missing.note = "sampp.pt not found";
   report.rows.insert(report.rows.begin() + 1, missing);
+  // A row whose ego future is an input (SAMPP*(plan)) reports no ego error, not a perfect one.
+  RowResult given = cv_row;
+  given.spec = table_rows()[2];
+  ASSERT_TRUE(given.spec.ego_future_is_input);
+  report.rows.push_back(given);
   const SceneBootstrap boot(report.scenes, 100, 0);
   const auto j = report_json(report, boot);
-  ASSERT_EQ(j["rows"].size(), 3u);
+  ASSERT_EQ(j["rows"].size(), 4u);
+  EXPECT_TRUE(j["rows"][3]["fde_ego"].is_null());
+  EXPECT_TRUE(j["rows"][3]["fde_ego_moving"].is_null());
+  EXPECT_FALSE(j["rows"][3]["fde_others"].is_null());
+  EXPECT_FALSE(j["rows"][0]["fde_ego"].is_null());
   for (const char* key : {"model", "ade_ego", "fde_ego", "ade_others", "fde_others", "ade_others_moving",
                           "fde_others_moving", "fde_ego_moving", "fde_others_moving_on_lane",
                           "fde_others_moving_off_lane", "fde_pedestrians"})
@@ -225,6 +234,7 @@ TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
   EXPECT_NE(text.find("+NLLS"), std::string::npos) << text;
   EXPECT_NE(text.find("n/a: sampp.pt not found"), std::string::npos) << text;
   EXPECT_NE(text.find("Per group"), std::string::npos) << text;
+  EXPECT_NE(text.find("input (logged future given)"), std::string::npos) << text;
 }
 
 }  // namespace
