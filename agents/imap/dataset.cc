@@ -198,10 +198,12 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
 
   // Map: the segments near the centre or near every agent's path (scene frame distances), up to
   // max_polylines, with the traffic lights of t0.
+  // kCentre reads only the centre agent's anchor (its position).
   std::vector<std::vector<Vec2>> anchors;
   for (int i : agents) {
     const Track& tr = sc.tracks[i];
     anchors.push_back(path_anchors(tr.position_m[t0], tr.heading_rad[t0], tr.velocity_mps[t0].norm()));
+    if (c.map_selection == MapSelection::kCentre) break;
   }
   const auto chosen = select_segments(c.map_selection, sd.segments, anchors, c.map_radius_m, c.max_polylines);
   put_map(sc, sd.segments, chosen, frame, t0, c.points_per_segment, points, pmask);
