@@ -111,7 +111,7 @@ std::string format_report(const PredictionReport& r, const SceneBootstrap& boot)
     out << pad(row.spec.label, w0);
     for (Column c : {kEgoMoving, kMovingOnLane, kMovingOffLane, kPedestrians}) {
       if (c == kEgoMoving && row.spec.ego_future_is_input) {
-        out << pad("input (logged future given)", w2 + 8);
+        out << pad("input (given)", w2 + 8);
         continue;
       }
       const auto m = column_mean(row.sums, c);

@@ -234,7 +234,7 @@ TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
   EXPECT_NE(text.find("+NLLS"), std::string::npos) << text;
   EXPECT_NE(text.find("n/a: sampp.pt not found"), std::string::npos) << text;
   EXPECT_NE(text.find("Per group"), std::string::npos) << text;
-  EXPECT_NE(text.find("input (logged future given)"), std::string::npos) << text;
+  EXPECT_NE(text.find("input (given)"), std::string::npos) << text;
 }
 
 }  // namespace
