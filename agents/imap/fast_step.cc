@@ -226,6 +226,28 @@ void FastImapStep::Weights::run_chunk(const Io& io, long s0, long s1, long a) co
   }
 }
 
+// e' = relu(e W_e + n_i W_i + n_j W_j + b); e <- (1 - beta) e + beta e', for the block's edges
+// [scenes, a, a, g] (shared by both architectures' InterGNN).
+void FastImapStep::Weights::damped_edge_update(long scenes, long a, const float* n, float* e, float* ni, float* nj,
+                                               float* pre) const {
+  const long rows = scenes * a, g = c.gnn_width;
+  const float keep = static_cast<float>(1.0 - c.damping), mix = static_cast<float>(c.damping);
+  linear(rows, n, g, edge_i, ni, g);
+  linear(rows, n, g, edge_j, nj, g);
+  linear(rows * a, e, g, edge_e, pre, g);
+  for (long s = 0; s < scenes; ++s)
+    for (long i = 0; i < a; ++i)
+      for (long j = 0; j < a; ++j) {
+        const long k0 = ((s * a + i) * a + j) * g;
+        const float* vi = ni + (s * a + i) * g;
+        const float* vj = nj + (s * a + j) * g;
+        for (long k = 0; k < g; ++k) {
+          const float v = std::max(pre[k0 + k] + vi[k] + vj[k] + edge_b[k], 0.0f);
+          e[k0 + k] = keep * e[k0 + k] + mix * v;
+        }
+      }
+}
+
 // InterGNN on the block's scenes; x [rows, 11] the scaled, masked node inputs (the edges read the
 // masked positions from io.states), out [rows, embed].
 void FastImapStep::Weights::inter_gnn(const Io& io, long s0, long scenes, long a, const float* x, float* out,
@@ -259,25 +281,11 @@ void FastImapStep::Weights::inter_gnn(const Io& io, long s0, long scenes, long a
         for (long k = 0; k < g; ++k) eij[k] = std::max(pj[k] - pi[k] + be[k], 0.0f);
       }
   const float* mk = io.mask + r0;
-  const float* bias_e = edge_b;
   const float* bias_n = node_b;
   for (int it = 0; it < c.gnn_iterations; ++it) {
     // e' = relu(e W_e + n_i W_i + n_j W_j + b); e <- (1 - beta) e + beta e'.
     StageTimer t(1);
-    linear(rows, n, g, edge_i, ni, g);
-    linear(rows, n, g, edge_j, nj, g);
-    linear(rows * a, e, g, edge_e, pre, g);
-    for (long s = 0; s < scenes; ++s)
-      for (long i = 0; i < a; ++i)
-        for (long j = 0; j < a; ++j) {
-          const long k0 = ((s * a + i) * a + j) * g;
-          const float* vi = ni + (s * a + i) * g;
-          const float* vj = nj + (s * a + j) * g;
-          for (long k = 0; k < g; ++k) {
-            const float v = std::max(pre[k0 + k] + vi[k] + vj[k] + bias_e[k], 0.0f);
-            e[k0 + k] = keep * e[k0 + k] + mix * v;
-          }
-        }
+    damped_edge_update(scenes, a, n, e, ni, nj, pre);
     // msg_ij = relu(e_ij W_e' + n_j W_n + b); n <- (1 - beta) n + beta mean_{valid j} msg_ij.
     t.next(2);
     linear(rows, n, g, node_n, mj, g);

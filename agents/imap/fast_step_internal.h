@@ -100,6 +100,7 @@ struct FastImapStep::Weights {
   std::vector<float> intent_slope;
 
   void run_chunk(const Io& io, long s0, long s1, long a) const;
+  void damped_edge_update(long scenes, long a, const float* n, float* e, float* ni, float* nj, float* pre) const;
   void inter_gnn(const Io& io, long s0, long scenes, long a, const float* x, float* out, float* nodes, float* e,
                  float* pre) const;
   // distance [scenes, a, a] (local: subtracted per head as intent_slope[h] * d / agent_prior_m)

@@ -103,20 +103,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   linear(pairs, feat, kEdge, edge_enc, edges, g);
   relu_inplace(edges, pairs * g);
   for (int it = 0; it < c.gnn_iterations; ++it) {
-    linear(rows, n, g, edge_i, ni, g);
-    linear(rows, n, g, edge_j, nj, g);
-    linear(pairs, edges, g, edge_e, pre, g);
-    for (long sc = 0; sc < scenes; ++sc)
-      for (long i = 0; i < a; ++i)
-        for (long j = 0; j < a; ++j) {
-          const long k0 = ((sc * a + i) * a + j) * g;
-          const float* vi = ni + (sc * a + i) * g;
-          const float* vj = nj + (sc * a + j) * g;
-          for (long k = 0; k < g; ++k) {
-            const float v = std::max(pre[k0 + k] + vi[k] + vj[k] + edge_b[k], 0.0f);
-            edges[k0 + k] = keep * edges[k0 + k] + mix * v;
-          }
-        }
+    damped_edge_update(scenes, a, n, edges, ni, nj, pre);
     // w_ij = softmax_j(score(e_ij) + bias_ij), zero for an agent without neighbours.
     for (long q = 0; q < pairs; ++q) {
       float score = edge_score_b[0];
