@@ -379,17 +379,8 @@ void FastImapStep::Weights::map_attention(const Io& io, long s0, long scenes, lo
   const auto p = torch::softmax(torch::from_blob(logits, {scenes * a, l}), -1);
   for (long s = 0; s < scenes; ++s) {
     const long sc = s0 + s;
-    const float* mm = io.map_mask + sc * l;
-    float any = 0;
-    for (long k = 0; k < l; ++k) any += mm[k];
-    float* o = out + s * a * e;
-    if (!(any > 0)) {
-      std::fill(o, o + a * e, 0.0f);
-      continue;
-    }
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(a), static_cast<int>(e),
-                static_cast<int>(l), 1.0f, p.data_ptr<float>() + s * a * l, static_cast<int>(l),
-                io.value + sc * l * e, static_cast<int>(e), 0.0f, o, static_cast<int>(e));
+    weighted_map_values(p.data_ptr<float>() + s * a * l, io.value + sc * l * e, io.map_mask + sc * l, a, l, e,
+                        out + s * a * e);
   }
 }
 

@@ -57,6 +57,22 @@ inline void relu_inplace(float* x, long n) {
   for (long k = 0; k < n; ++k) x[k] = std::max(x[k], 0.0f);
 }
 
+// One scene's MapAttention output out [a, e] = weights [a, l] x values [l, e]; zeros and false
+// when the scene has no valid segment (map_mask [l] all 0), as the torch path's `any` factor.
+inline bool weighted_map_values(const float* weights, const float* values, const float* map_mask, long a, long l,
+                                long e, float* out) {
+  float any = 0;
+  for (long k = 0; k < l; ++k) any += map_mask[k];
+  if (!(any > 0)) {
+    std::fill(out, out + a * e, 0.0f);
+    return false;
+  }
+  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(a), static_cast<int>(e),
+              static_cast<int>(l), 1.0f, weights, static_cast<int>(l), values, static_cast<int>(e), 0.0f, out,
+              static_cast<int>(e));
+  return true;
+}
+
 // Bump allocation from a thread's scratch vector (sized once per block).
 class Scratch {
  public:

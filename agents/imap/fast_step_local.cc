@@ -239,17 +239,9 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
       }
       softmax_inplace(lg + i * l, l);
     }
-    float any_map = 0;
-    for (long li = 0; li < l; ++li) any_map += mm[li];
-    float* out = mapped + sc * a * e;
-    if (!(any_map > 0)) {
-      std::fill(out, out + a * e, 0.0f);
-      continue;
-    }
     // out = w V + map_geo_value(sum_l w_l geo_l).
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(a), static_cast<int>(e),
-                static_cast<int>(l), 1.0f, lg, static_cast<int>(l), io.value + b * l * e,
-                static_cast<int>(e), 0.0f, out, static_cast<int>(e));
+    float* out = mapped + sc * a * e;
+    if (!weighted_map_values(lg, io.value + b * l * e, mm, a, l, e, out)) continue;
     for (long i = 0; i < a; ++i)
       for (long f = 0; f < kGeo; ++f) {
         float sum = 0.0f;
