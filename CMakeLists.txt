@@ -34,6 +34,7 @@ add_subdirectory(agents)
 add_subdirectory(planners)
 add_subdirectory(render)
 add_subdirectory(apps)
+add_subdirectory(python)
 
 if(IMAPSIM_BUILD_TESTS)
   enable_testing()

@@ -23,15 +23,23 @@ ControllerParams to_controller_params(const ControllerSpec& spec) {
   return params;
 }
 
-EpisodeRunner::EpisodeRunner(Env& env) : env_(env) {
+EpisodeRunner::EpisodeRunner(Env& env, std::vector<int> external) : env_(env), external_(std::move(external)) {
   const auto& assignment = env.assignment();
+  std::sort(external_.begin(), external_.end());
+  external_.erase(std::unique(external_.begin(), external_.end()), external_.end());
+  for (int i : external_) {
+    IMAPSIM_CHECK(i >= 0 && i < static_cast<int>(assignment.size()), "external track index ", i);
+    if (env.replayed()[i])
+      IMAPSIM_FAIL(env.config().name, ": agent ", env.scenario().tracks[i].id,
+                   " is log-replayed and cannot be driven from outside");
+  }
   std::map<std::string, int> group_of;  // key: name + params, so equal specs share a controller
   const int ego = env.ego_index();
   roles_.resize(assignment.size());
   for (int i = 0; i < static_cast<int>(assignment.size()); ++i) {
     const ControllerSpec& spec = assignment[i];
     roles_[i] = spec.name;
-    if (env.replayed()[i]) continue;
+    if (env.replayed()[i] || std::binary_search(external_.begin(), external_.end(), i)) continue;
     std::string key = spec.name;
     for (const auto& [k, v] : spec.params) key += "|" + k + "=" + v;
     if (i == ego) key = "<ego>" + key;  // the ego's controller (a planner later) is its own
@@ -51,8 +59,8 @@ EpisodeRunner::EpisodeRunner(Env& env) : env_(env) {
 
 EpisodeRunner::~EpisodeRunner() = default;
 
-void EpisodeRunner::reset(std::uint64_t seed) {
-  env_.reset(seed);
+ResetResult EpisodeRunner::reset(std::uint64_t seed) {
+  ResetResult result = env_.reset(seed);
   returns_.clear();
   last_ = StepResult{};
   const WorldView view = env_.view();
@@ -64,13 +72,25 @@ void EpisodeRunner::reset(std::uint64_t seed) {
     g.agents = live;
     g.controller->reset(view, g.agents, env_.rng()());
   }
+  return result;
 }
 
-bool EpisodeRunner::step() {
+bool EpisodeRunner::step(const AgentMap<Action>& external_actions) {
   if (env_.done()) return false;
   const WorldView view = env_.view();
   const EnvState& now = view.now();
   AgentMap<Action> actions;
+  for (const auto& [id, action] : external_actions) {
+    const int i = env_.track_index(id);  // Error naming an unknown id
+    if (!std::binary_search(external_.begin(), external_.end(), i))
+      IMAPSIM_FAIL("step: agent ", id, " is driven by its controller '", roles_[i], "', not from outside");
+    actions[id] = action;  // Env::step checks liveness and finiteness, naming the agent
+  }
+  for (int i : external_) {
+    const AgentId id = env_.scenario().tracks[i].id;
+    if (now.present[i] && std::binary_search(env_.agents().begin(), env_.agents().end(), id) && !actions.count(id))
+      IMAPSIM_FAIL("step: no action for agent ", id);
+  }
   AgentMap<std::map<std::string, double>> stats;
   std::vector<int> live;
   std::vector<Action> out;

@@ -1,6 +1,8 @@
 #pragma once
 // Runs an Env with the controllers its config assigns: builds one controller per distinct
-// (name, params) in the assignment, asks each for its live agents' actions every step.
+// (name, params) in the assignment, asks each for its live agents' actions every step. Agents
+// named `external` get no controller: their actions come from the caller of step() (a Python
+// policy, an RL trainer), the others keep their YAML controllers.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -22,13 +24,15 @@ struct EpisodeResult {
 class EpisodeRunner {
  public:
   // `env` must outlive the runner. Unknown controller names are errors listing the known ones.
-  explicit EpisodeRunner(Env& env);
+  // `external`: track indices driven by the caller (each must be simulated, not log-replayed).
+  explicit EpisodeRunner(Env& env, std::vector<int> external = {});
   ~EpisodeRunner();
 
   // Resets the env with `seed` and every controller with a seed drawn from the env's rng.
-  void reset(std::uint64_t seed);
-  // One env step (no-op returning false when the episode is over).
-  bool step();
+  ResetResult reset(std::uint64_t seed);
+  // One env step (no-op returning false when the episode is over). `external_actions` holds one
+  // action per live external agent; an action for any other agent is an Error naming it.
+  bool step(const AgentMap<Action>& external_actions = {});
   // reset + steps until done; `on_step` (optional) is called after reset and after every step.
   EpisodeResult run(std::uint64_t seed, int max_steps = -1, const std::function<void(Env&)>& on_step = {});
 
@@ -37,7 +41,10 @@ class EpisodeRunner {
   // The last step's result, with each agent's controller stats in infos[id].extra (empty
   // before the first step).
   const StepResult& last_step() const { return last_; }
-  // The controller driving track `index` (nullptr for log-replayed tracks).
+  const std::vector<int>& external() const { return external_; }
+  // Summed reward per simulated agent since the last reset.
+  const AgentMap<double>& returns() const { return returns_; }
+  // The controller driving track `index` (nullptr for log-replayed and external tracks).
   const Controller* controller_of(int index) const;
   // Every controller's overlays for the current frame (to pass to Env::render).
   std::vector<TrajectoryOverlay> overlays() const;
@@ -50,6 +57,7 @@ class EpisodeRunner {
   Env& env_;
   std::vector<Group> groups_;
   std::vector<std::string> roles_;
+  std::vector<int> external_;  // ascending
   AgentMap<double> returns_;
   StepResult last_;
 };

@@ -13,6 +13,8 @@ PACKAGES=(
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-torch
+  python3-venv python3-pip python3-setuptools python3-wheel
   protobuf-compiler libprotobuf-dev libblosc-dev libexpat1-dev
 )
 

@@ -57,6 +57,44 @@ TEST(EpisodeRunner, UnknownControllerNamesTheAgentAndTheKnownOnes) {
   }
 }
 
+TEST(EpisodeRunner, ExternalAgentsTakeTheCallersActionsTheOthersKeepTheirControllers) {
+  Env env = idm_env(4);
+  const int external = env.others().front();
+  const AgentId id = env.scenario().tracks[external].id;
+  EpisodeRunner runner(env, {external});
+  EXPECT_EQ(runner.controller_of(external), nullptr);
+  EXPECT_NE(runner.controller_of(env.ego_index()), nullptr);
+  runner.reset(0);
+  const int cv = env.others().back();
+  ASSERT_NE(cv, external);
+  const double v0 = env.state().agents[external].speed_mps, v0_cv = env.state().agents[cv].speed_mps;
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(runner.step({{id, Action{-2.0, 0.0}}}));
+  // Braking at 2 m/s^2 for 1 s, where its constant-velocity controller would have kept the speed.
+  EXPECT_NEAR(env.state().agents[external].speed_mps, v0 - 2.0, 1e-9);
+  EXPECT_NEAR(env.state().agents[cv].speed_mps, v0_cv, 1e-9);
+}
+
+TEST(EpisodeRunner, ExternalActionErrorsNameTheAgent) {
+  Env env = idm_env(2);
+  const int external = env.others().front();
+  const AgentId id = env.scenario().tracks[external].id;
+  const AgentId ego = env.scenario().tracks[env.ego_index()].id;
+  EpisodeRunner runner(env, {external});
+  runner.reset(0);
+  auto message = [&](const AgentMap<Action>& actions) {
+    try {
+      runner.step(actions);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({}).find("no action for agent " + std::to_string(id)), std::string::npos);
+  EXPECT_NE(message({{id, {}}, {ego, {}}}).find("driven by its controller 'idm'"), std::string::npos);
+  EXPECT_NE(message({{id, {}}, {424242, {}}}).find("424242"), std::string::npos);
+  EXPECT_TRUE(runner.step({{id, {}}}));  // still usable after the errors
+}
+
 TEST(EpisodeRunner, NumericAndStringParams) {
   const ControllerParams p = to_controller_params({"idm", {{"desired_speed_mps", "12.5"}, {"mode", "keep"}}});
   EXPECT_EQ(p.numbers.at("desired_speed_mps"), 12.5);

@@ -18,6 +18,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(imapsim_womd_proto STATIC ${_gen_sources})
+set_target_properties(imapsim_womd_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)  # see ImapsimTargets
 target_include_directories(imapsim_womd_proto PUBLIC ${_gen_dir})
 target_link_libraries(imapsim_womd_proto PUBLIC protobuf::libprotobuf)
 

@@ -1,0 +1,112 @@
+#include "python/src/driven_env.h"
+
+#include <algorithm>
+
+#include "env/core/error.h"
+#include "env/io/scenario_loader.h"
+#include "render/osmesa_renderer.h"
+
+namespace imapsim::python {
+
+namespace {
+
+inline constexpr const char* kPython = "python";
+
+}  // namespace
+
+DrivenEnv::DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSpec& control,
+                     std::optional<RenderOptions> render) {
+  std::optional<Scenario> loaded;
+  if (!scenario) {
+    std::vector<Scenario> scenes = load_scenarios(config.scene);
+    if (scenes.size() != 1)
+      IMAPSIM_FAIL(config.scene, ": holds ", scenes.size(), " scenes; name one (FILE.tfrecord:INDEX or FILE.tfrecord@ID)");
+    loaded.emplace(std::move(scenes.front()));
+    scenario = &*loaded;
+  }
+  if (control.mode == ControlMode::kEgo && config.agents.ego.name == kLogReplay)
+    config.agents.ego = ControllerSpec{kPython, {}};
+  // The YAML's assignment decides which agents are simulated; a first Env reads it off.
+  const Env assigned(config, *scenario);
+  const std::vector<AgentId>& simulated = assigned.possible_agents();
+  const AgentId ego = assigned.scenario().tracks[assigned.ego_index()].id;
+  switch (control.mode) {
+    case ControlMode::kAll:
+      possible_ = simulated;
+      break;
+    case ControlMode::kEgo:
+      if (!std::binary_search(simulated.begin(), simulated.end(), ego))
+        IMAPSIM_FAIL(config.name, ": the ego (agent ", ego, ") is not present at the start step ", config.start_step);
+      possible_ = {ego};
+      break;
+    case ControlMode::kIds:
+      for (AgentId id : control.ids) {
+        const int index = assigned.track_index(id);  // Error naming an id the scene does not have
+        if (!std::binary_search(simulated.begin(), simulated.end(), id))
+          IMAPSIM_FAIL(config.name, ": agent ", id, " is not simulated at the start step (controller '",
+                       assigned.assignment()[index].name,
+                       "'); assign it a controller other than log_replay in the scenario");
+        possible_.push_back(id);
+      }
+      std::sort(possible_.begin(), possible_.end());
+      possible_.erase(std::unique(possible_.begin(), possible_.end()), possible_.end());
+      break;
+  }
+  // Python-driven agents get the role "python" (drawn and listed as such, no YAML controller).
+  for (AgentId id : possible_) {
+    if (id == ego)
+      config.agents.ego = ControllerSpec{kPython, {}};
+    else
+      config.agents.overrides[id] = ControllerSpec{kPython, {}};
+  }
+  env_ = std::make_unique<Env>(config, *scenario);
+  std::vector<int> external;
+  for (AgentId id : possible_) external.push_back(env_->track_index(id));
+  runner_ = std::make_unique<apps::EpisodeRunner>(*env_, external);
+  if (render) env_->set_renderer(std::make_unique<OsmesaRenderer>(*render));
+}
+
+DrivenEnv::~DrivenEnv() = default;
+
+std::vector<AgentId> DrivenEnv::agents() const {
+  std::vector<AgentId> live;
+  for (AgentId id : env_->agents())
+    if (std::binary_search(possible_.begin(), possible_.end(), id)) live.push_back(id);
+  return live;
+}
+
+template <typename T>
+AgentMap<T> DrivenEnv::controlled_only(AgentMap<T>&& all) const {
+  for (auto it = all.begin(); it != all.end();)
+    it = std::binary_search(possible_.begin(), possible_.end(), it->first) ? std::next(it) : all.erase(it);
+  return std::move(all);
+}
+
+ResetResult DrivenEnv::reset(std::optional<std::uint64_t> seed) {
+  std::uint64_t episode_seed = 0;
+  if (seed) {
+    seeder_.emplace(*seed);
+    episode_seed = *seed;
+  } else if (!seeder_) {
+    seeder_.emplace(env_->config().seed);
+    episode_seed = env_->config().seed;
+  } else {
+    episode_seed = (*seeder_)();
+  }
+  ResetResult all = runner_->reset(episode_seed);
+  return {controlled_only(std::move(all.observations)), controlled_only(std::move(all.infos))};
+}
+
+StepResult DrivenEnv::step(const AgentMap<Action>& actions) {
+  if (!env_->was_reset()) IMAPSIM_FAIL("step() before reset()");
+  if (env_->done()) IMAPSIM_FAIL("step() after the episode ended; call reset()");
+  runner_->step(actions);
+  StepResult all = runner_->last_step();
+  return {controlled_only(std::move(all.observations)), controlled_only(std::move(all.rewards)),
+          controlled_only(std::move(all.terminated)), controlled_only(std::move(all.truncated)),
+          controlled_only(std::move(all.infos))};
+}
+
+RgbImage DrivenEnv::render() { return env_->render(runner_->overlays()); }
+
+}  // namespace imapsim::python

@@ -1,0 +1,71 @@
+#pragma once
+// One environment as the Python package sees it: the Env, the YAML controllers of the agents
+// Python does not drive (apps::EpisodeRunner), and the set of agents Python drives.
+//
+// Python-driven ("controlled") agents:
+//   kAll   every simulated agent at the start step (Env::possible_agents); the YAML controllers
+//          of the simulated agents are not built.
+//   kEgo   the ego only (simulated even when the YAML log-replays it); the other agents keep
+//          their YAML controllers.
+//   kIds   the listed track ids (each must be simulated at the start step).
+// Controlled agents are assigned the controller name "python" (agents.overrides, or agents.ego),
+// so drawings, legends and roles say who drives them. A controlled agent that the YAML's `rest`
+// rule simulated thereby joins the metrics' "others" set, as any override does.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "apps/episode_runner.h"
+#include "env/env.h"
+#include "render/render_options.h"
+
+namespace imapsim::python {
+
+enum class ControlMode { kAll, kEgo, kIds };
+
+struct ControlSpec {
+  ControlMode mode = ControlMode::kAll;
+  std::vector<AgentId> ids;  // kIds only
+};
+
+class DrivenEnv {
+ public:
+  // `scenario`: the loaded scene of config.scene, copied into the Env (nullptr: Env loads it).
+  DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSpec& control,
+            std::optional<RenderOptions> render);
+  ~DrivenEnv();
+
+  // Controlled agents at the start step, ascending ids (the PettingZoo possible_agents).
+  const std::vector<AgentId>& possible_agents() const { return possible_; }
+  // Controlled agents still live.
+  std::vector<AgentId> agents() const;
+  int obs_dim() const { return env_->config().observation.size(); }
+
+  // Observations and infos of the controlled agents only (the YAML-driven ones act inside).
+  // Seeding as Gymnasium does: a seed restarts the episode seed sequence; without one the next
+  // episode seed is drawn from the sequence (the config's seed starts it on the first reset).
+  ResetResult reset(std::optional<std::uint64_t> seed);
+  std::uint64_t episode_seed() const { return env_->seed(); }
+  StepResult step(const AgentMap<Action>& actions);
+
+  bool done() const { return env_->done(); }
+  Env& env() { return *env_; }
+  const Env& env() const { return *env_; }
+  apps::EpisodeRunner& runner() { return *runner_; }
+  // The current frame with the controllers' overlays; Error when built without rendering.
+  RgbImage render();
+
+ private:
+  template <typename T>
+  AgentMap<T> controlled_only(AgentMap<T>&& all) const;
+
+  std::unique_ptr<Env> env_;
+  std::unique_ptr<apps::EpisodeRunner> runner_;
+  std::vector<AgentId> possible_;
+  std::optional<std::mt19937_64> seeder_;
+};
+
+}  // namespace imapsim::python
