@@ -10,6 +10,7 @@
 #include "agents/idm.h"
 #include "agents/log_replay.h"
 #include "env/core/error.h"
+#include "env/core/data_path.h"
 
 namespace imapsim {
 
@@ -107,6 +108,11 @@ std::string ControllerParams::get_option(const std::string& name,
   return it == options.end() ? default_value : it->second;
 }
 
+std::filesystem::path ControllerParams::get_path(const std::string& name, const std::string& default_path) const {
+  if (!has(name)) return resolve_data_path(default_path, {});
+  return resolve_data_path(get_option(name, default_path), base_dir);
+}
+
 void ControllerParams::check_all_used(const std::string& controller) const {
   std::vector<std::string> unknown;
   for (const auto& [key, value] : numbers)
@@ -161,6 +167,7 @@ std::unique_ptr<Controller> make_controller(const std::string& name,
   ControllerParams fresh;
   fresh.numbers = params.numbers;
   fresh.options = params.options;
+  fresh.base_dir = params.base_dir;
   std::unique_ptr<Controller> controller = factory(fresh);
   IMAPSIM_CHECK(controller != nullptr, "factory of controller '", name, "' returned null");
   fresh.check_all_used(name);

@@ -3,6 +3,7 @@
 // make_controller builds it. The built-in controllers (log_replay, constant_velocity, idm, hard_brake) are
 // always known; other libraries (agents/imap, planners) add theirs by calling
 // register_controller from an explicit setup function (no static-initialisation tricks).
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -22,6 +23,9 @@ namespace imapsim {
 struct ControllerParams {
   std::map<std::string, double> numbers;
   std::map<std::string, std::string> options;
+  // Folder that relative file parameters resolve against (ControllerSpec::base_dir: the YAML's
+  // folder; empty: the working directory).
+  std::filesystem::path base_dir;
 
   // Builder helpers for code and tests: params.set("time_headway_s", 1.2).
   ControllerParams& set(const std::string& name, double value);
@@ -38,6 +42,10 @@ struct ControllerParams {
   bool get_bool(const std::string& name, bool default_value) const;
   // The string option `name`, or default_value. Throws Error when it was given as a number.
   std::string get_option(const std::string& name, const std::string& default_value) const;
+  // The file path `name` resolved by resolve_data_path against base_dir, or default_path
+  // resolved against the working directory when `name` was not given (built-in defaults such
+  // as models/imap_map.pt name files of the repository, which the CLI runs from).
+  std::filesystem::path get_path(const std::string& name, const std::string& default_path) const;
 
   // Throws Error naming `controller`, every key that no getter read, and the keys that were
   // read (the known ones). Does nothing when every key was used.

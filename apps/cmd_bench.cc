@@ -191,7 +191,7 @@ int reactivity(const ProbeOptions& o) {
     if (!is_known_controller(t)) IMAPSIM_FAIL("--followers: unknown controller '", t, "'");
   if (std::find(types.begin(), types.end(), "imap") != types.end()) {
     if (o.model.empty()) IMAPSIM_FAIL("--model is required when the followers include imap");
-    imap::load_model_cached(imap::resolve_model_path(o.model));  // fail before any episode
+    imap::load_model_cached(o.model);  // fail before any episode
   }
 
   const auto t0 = std::chrono::steady_clock::now();

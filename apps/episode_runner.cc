@@ -12,6 +12,7 @@ namespace imapsim::apps {
 
 ControllerParams to_controller_params(const ControllerSpec& spec) {
   ControllerParams params;
+  params.base_dir = spec.base_dir;
   for (const auto& [key, text] : spec.params) {
     char* end = nullptr;
     const double value = std::strtod(text.c_str(), &end);

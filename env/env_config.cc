@@ -84,8 +84,12 @@ class Section {
   std::set<std::string> seen_;
 };
 
-ControllerSpec read_controller(const YAML::Node& node, const std::string& path, const std::string& source) {
+ControllerSpec read_controller(const YAML::Node& node, const std::string& path, const std::string& source,
+                               const fs::path& base_dir) {
   ControllerSpec spec;
+  // Absolute, so that a model path keeps pointing at the same file if the working directory
+  // changes between parsing and building the controller.
+  spec.base_dir = fs::absolute(base_dir.empty() ? fs::current_path() : base_dir).lexically_normal();
   if (!Section::present(node)) return spec;
   if (node.IsScalar()) {
     spec.name = node.as<std::string>();
@@ -117,19 +121,8 @@ ControllerSpec read_controller(const YAML::Node& node, const std::string& path, 
   return spec;
 }
 
-fs::path resolve_scene(const std::string& scene, const fs::path& base_dir) {
-  static const std::string kDataVar = "$IMAPSIM_DATA/";
-  if (scene.rfind(kDataVar, 0) == 0) return data_root() / scene.substr(kDataVar.size());
-  const fs::path p(scene);
-  return p.is_absolute() ? p : base_dir / p;
-}
-
 }  // namespace
 
-fs::path data_root() {
-  if (const char* env = std::getenv("IMAPSIM_DATA"); env && *env) return env;
-  return fs::current_path() / ".." / "shared" / "data";
-}
 
 EnvConfig EnvConfig::from_file(const fs::path& yaml_path) {
   std::ifstream in(yaml_path);
@@ -153,7 +146,7 @@ EnvConfig EnvConfig::from_yaml_string(const std::string& text, const fs::path& b
   Section s(root, "", source);
   s.read("name", c.name);
   if (!s.has("scene")) s.fail("missing required key 'scene' (the WOMD data file)");
-  c.scene = resolve_scene(s.as<std::string>(root["scene"], "scene"), base_dir).string();
+  c.scene = resolve_data_path(s.as<std::string>(root["scene"], "scene"), base_dir).string();
   s.read("start_step", c.start_step);
   s.read("episode_steps", c.episode_steps);
   s.read("recenter", c.recenter);
@@ -172,8 +165,8 @@ EnvConfig EnvConfig::from_yaml_string(const std::string& text, const fs::path& b
   }
   {
     Section a = s.sub("agents");
-    c.agents.ego = read_controller(a.raw("ego"), a.join("ego"), source);
-    c.agents.rest = read_controller(a.raw("rest"), a.join("rest"), source);
+    c.agents.ego = read_controller(a.raw("ego"), a.join("ego"), source, base_dir);
+    c.agents.rest = read_controller(a.raw("rest"), a.join("rest"), source, base_dir);
     if (a.has("others")) {
       const YAML::Node others = a.raw("others");
       if (others.IsScalar()) {
@@ -194,7 +187,7 @@ EnvConfig EnvConfig::from_yaml_string(const std::string& text, const fs::path& b
           YAML::Node wrapper;
           wrapper["controller"] = c.agents.others.name;
           wrapper["params"] = o.raw("params");
-          c.agents.others = read_controller(wrapper, a.join("others"), source);
+          c.agents.others = read_controller(wrapper, a.join("others"), source, base_dir);
         }
         o.finish();
       }
@@ -208,7 +201,7 @@ EnvConfig EnvConfig::from_yaml_string(const std::string& text, const fs::path& b
         const auto id = Section(YAML::Node(), path, source).as<std::int64_t>(list[i]["id"], "id");
         YAML::Node rest = YAML::Clone(list[i]);
         rest.remove("id");
-        c.agents.overrides[id] = read_controller(rest, path, source);
+        c.agents.overrides[id] = read_controller(rest, path, source, base_dir);
       }
     }
     a.finish();

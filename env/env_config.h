@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "env/core/data_path.h"  // data_root, resolve_data_path
 #include "env/dynamics.h"
 #include "env/observation.h"
 #include "env/scenario.h"
@@ -21,14 +22,18 @@ inline constexpr const char* kLogReplay = "log_replay";
 struct ControllerSpec {
   std::string name = kLogReplay;
   std::map<std::string, std::string> params;
+  // Folder that the controller's relative file parameters (model paths) resolve against: the
+  // YAML's folder for specs read from a file; empty (the working directory) for specs built in
+  // code from command-line options. See resolve_data_path.
+  std::filesystem::path base_dir;
 };
 
 struct AgentAssignment {
-  ControllerSpec ego{"log_replay", {}};
-  ControllerSpec others{"log_replay", {}};
+  ControllerSpec ego{"log_replay", {}, {}};
+  ControllerSpec others{"log_replay", {}, {}};
   std::vector<AgentType> others_types{AgentType::kVehicle};
   double others_radius_m = 50.0;   // around the ego at the start step
-  ControllerSpec rest{"log_replay", {}};  // every remaining agent
+  ControllerSpec rest{"log_replay", {}, {}};  // every remaining agent
   std::map<std::int64_t, ControllerSpec> overrides;  // by track id
 };
 
@@ -69,7 +74,5 @@ struct EnvConfig {
   static EnvConfig for_data_file(const std::string& scene);
 };
 
-// The scene data folder: $IMAPSIM_DATA, else <cwd>/../shared/data.
-std::filesystem::path data_root();
 
 }  // namespace imapsim

@@ -4,8 +4,7 @@ mean episode return rises within a few minutes on two cores.
 
     PYTHONPATH=build/release/python OPENBLAS_NUM_THREADS=1 python3 examples/ego_policy_gradient.py
 
-Run it from the repository root (the shipped scenario names its model relative to it). Needs
-Debian's python3-torch.
+Needs Debian's python3-torch.
 """
 import argparse
 import time

@@ -2,8 +2,7 @@
 
     PYTHONPATH=build/release/python python3 examples/random_agents.py --video out/random_agents.mp4
 
-(or, after `pip install .` into a venv, plain `python3 examples/random_agents.py`). Run it from
-the repository root: the shipped scenarios name their models relative to it.
+(or, after `pip install .` into a venv, plain `python3 examples/random_agents.py`).
 """
 import argparse
 

@@ -67,8 +67,8 @@ PlannerControllerConfig planner_config_from(const std::string& name, const Contr
   } else {
     IMAPSIM_FAIL("planner controller: unknown algorithm '", name, "' (ilf_mpc, ibr_mpc, mpc)");
   }
-  c.model = imap::resolve_model_path(p.get_option("model", "models/imap_map.pt"));
-  c.sampp_model = imap::resolve_model_path(p.get_option("sampp_model", "models/sampp_plan.pt"));
+  c.model = p.get_path("model", "models/imap_map.pt");
+  c.sampp_model = p.get_path("sampp_model", "models/sampp_plan.pt");
   c.mpc.horizon = p.get_int("horizon", c.mpc.horizon);
   c.mpc.cem.samples = p.get_int("samples", c.mpc.cem.samples);
   c.mpc.cem.elites = p.get_int("elites", c.mpc.cem.elites);

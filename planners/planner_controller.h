@@ -8,7 +8,8 @@
 //   mpc       the same CEM and reward with a non-interactive prediction: `predictor` is
 //             constant_velocity, log_replay or sampp_plan (SAMPP*(plan) given each candidate)
 // Parameters (scenario YAML, documented in scenarios/README.md):
-//   model, sampp_model       model files (defaults models/imap_map.pt, models/sampp_plan.pt)
+//   model, sampp_model       model files, relative to the YAML's folder (defaults, relative to the
+//                            working directory: models/imap_map.pt, models/sampp_plan.pt)
 //   horizon samples elites iterations cem_iterations replan_every max_agents agent_radius_m
 //   reference (route | lane | none), lane_x lane_y, target_heading (reference | none),
 //   target_speed_mps, adversarial_target (track id), reward.<term> (RewardWeights' names)

@@ -8,7 +8,7 @@ start_step: 10
 episode_steps: 80
 agents:
   ego: {controller: idm}
-  others: {controller: imap, params: {model: models/imap_map.pt}, radius_m: 50, types: [vehicle]}
+  others: {controller: imap, params: {model: ../models/imap_map.pt}, radius_m: 50, types: [vehicle]}
   rest: log_replay
 rewards: {progress: 1.0, collision: -10.0, offroad: -5.0, action_l2: -0.01}
 termination: {collision: true, offroad: false}

@@ -30,7 +30,7 @@ ImapControllerConfig config_from(const ControllerParams& p) {
   if (!p.has("model")) IMAPSIM_FAIL("imap controller: parameter 'model' (path of the model file) is required");
   const std::string spec = p.get_option("model", "");
   if (spec.empty()) IMAPSIM_FAIL("imap controller: parameter 'model' must not be empty");
-  c.model = resolve_model_path(spec);
+  c.model = p.get_path("model", "");
   c.mode = parse_mode(p.get_option("mode", "mean"));
   if (p.has("max_agents")) c.max_agents = p.get_int("max_agents", 16);
   if (p.has("agent_radius_m")) c.agent_radius_m = p.get("agent_radius_m", 50.0);
@@ -47,13 +47,6 @@ void register_imap_controller() {
       return std::unique_ptr<Controller>(new ImapController(p));
     });
   });
-}
-
-fs::path resolve_model_path(const std::string& spec) {
-  static const std::string kDataVar = "$IMAPSIM_DATA/";
-  if (spec.rfind(kDataVar, 0) == 0) return data_root() / spec.substr(kDataVar.size());
-  const fs::path p(spec);
-  return p.is_absolute() ? p : fs::current_path() / p;
 }
 
 std::shared_ptr<const LoadedModel> load_model_cached(const fs::path& path) {

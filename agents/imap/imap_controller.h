@@ -2,7 +2,8 @@
 // The `imap` controller: drives its agents with a trained IMAP policy in closed loop
 // (DESIGN.md section 4). Registered by register_imap_controller(); YAML params are documented
 // in scenarios/README.md:
-//   model           path of the model file (required; see resolve_model_path)
+//   model           path of the model file (required; relative to the scenario YAML's folder,
+//                   see resolve_data_path in env/env_config.h)
 //   mode            mean (default: the squashed Gaussian's mean) | sample (reparametrised
 //                   samples from a torch generator seeded by the controller's reset seed, which
 //                   EpisodeRunner draws from the episode seed)
@@ -61,11 +62,6 @@ namespace imapsim::imap {
 // Adds "imap" to the controller registry (agents/registry.h). Idempotent and thread-safe, so
 // both the app and tests may call it.
 void register_imap_controller();
-
-// Model paths in scenario YAMLs: absolute; "$IMAPSIM_DATA/..." against data_root(); otherwise
-// relative to the working directory (the repository root for the shipped scenarios, the same
-// convention as data_root's default ../shared/data).
-std::filesystem::path resolve_model_path(const std::string& spec);
 
 // load_model through a process-wide cache keyed by the canonical path, modification time and
 // size (so a file rewritten by a training job is read again). Thread-safe. The returned net is

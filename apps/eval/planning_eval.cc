@@ -41,7 +41,9 @@ ControllerSpec world_spec(const std::string& world, const EnvConfig& env, const 
     s.name = "imap";
     const auto& o = env.agents.others;
     const auto it = o.params.find("model");
-    s.params["model"] = (o.name == "imap" && it != o.params.end()) ? it->second : c.world_model;
+    const bool from_yaml = o.name == "imap" && it != o.params.end();
+    s.params["model"] = from_yaml ? it->second : c.world_model;
+    if (from_yaml) s.base_dir = o.base_dir;  // the YAML's path resolves against its folder
   } else if (world == "idm") {
     s.name = "idm";
   } else if (world == "log") {

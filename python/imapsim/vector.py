@@ -8,8 +8,9 @@ Slot k of env i is its k-th controlled agent (ascending track id; info["agent_id
 unused slot). Only alive slots' actions are read. An env whose episode ended is reset in the same
 step: its row of obs and alive belongs to the new episode, info["episode_done"][i] is True and
 info["episode_return"][i] / info["episode_length"][i] describe the finished one (the summed
-reward of its controlled agents and its steps). Env i uses seeds seed + i, then the next seeds of
-that sequence at each auto-reset.
+reward of its controlled agents and its steps). reset(seed=s) starts env i's seed sequence at
+s + i (or at seeds[i] for reset(seed=[...]), one per env); each auto-reset takes the next seed of
+that env's sequence.
 
 The returned arrays are views of buffers the engine overwrites on the next step (no copies per
 step); copy them to keep them.
@@ -66,10 +67,17 @@ class VectorEnv:
     def reset(self, seed=None, options=None):
         if options:
             raise ValueError(f"VectorEnv.reset: unknown options {sorted(options)}")
-        seed = 0 if seed is None else int(seed)
-        if seed < 0:
-            raise ValueError(f"VectorEnv.reset: seed must be >= 0, got {seed}")
-        self._envs.reset(seed)
+        if seed is None:
+            seed = 0
+        if np.ndim(seed) == 0:
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = [int(s) for s in seed]
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"VectorEnv.reset: {len(seeds)} seeds for {self.num_envs} envs")
+        if min(seeds) < 0:
+            raise ValueError(f"VectorEnv.reset: seeds must be >= 0, got {min(seeds)}")
+        self._envs.reset(seeds)
         self._was_reset = True
         return self._arrays["observations"], self._info()
 
@@ -83,6 +91,11 @@ class VectorEnv:
         self._envs.step(np.ascontiguousarray(actions))
         a = self._arrays
         return a["observations"], a["rewards"], a["terminated"], a["truncated"], self._info()
+
+    @property
+    def episode_seeds(self):
+        """The seed of each env's current episode."""
+        return self._envs.episode_seeds()
 
     def metrics(self, i):
         """Env i's current episode metrics (as `imapsim run --metrics-json`)."""

@@ -112,7 +112,7 @@ void BatchedEnvs::write_reset(int i, const ResetResult& r) {
 
 void BatchedEnvs::reset_job(int i) {
   try {
-    write_reset(i, envs_[i]->reset(reset_seed_ + static_cast<std::uint64_t>(i)));
+    write_reset(i, envs_[i]->reset(reset_seeds_[i]));
     const std::size_t base = static_cast<std::size_t>(i) * max_agents_;
     std::fill(rewards_.begin() + base, rewards_.begin() + base + max_agents_, 0.0f);
     std::fill(terminated_.begin() + base, terminated_.begin() + base + max_agents_, 0);
@@ -125,8 +125,10 @@ void BatchedEnvs::reset_job(int i) {
   }
 }
 
-void BatchedEnvs::reset(std::uint64_t seed) {
-  reset_seed_ = seed;
+void BatchedEnvs::reset(const std::vector<std::uint64_t>& seeds) {
+  if (static_cast<int>(seeds.size()) != num_envs())
+    IMAPSIM_FAIL("VectorEnv.reset: ", seeds.size(), " seeds for ", num_envs(), " envs");
+  reset_seeds_ = seeds;
   run_parallel(&BatchedEnvs::reset_job);
 }
 

@@ -10,8 +10,8 @@
 // episode_done[i] = 1, and episode_return[i] / episode_length[i] hold the finished episode's
 // summed reward over its controlled agents and its step count.
 //
-// Seeds: reset(seed) gives env i the seed sequence seed + i; each auto-reset of env i draws the
-// next episode seed from that sequence (DrivenEnv::reset without a seed). The same seed, configs
+// Seeds: reset(seeds) starts env i's seed sequence at seeds[i]; each auto-reset of env i draws
+// the next episode seed from that sequence (DrivenEnv::reset without a seed). The same seed, configs
 // and thread count give the same arrays bit for bit; envs never share state, so the result does
 // not depend on the thread count either.
 #include <condition_variable>
@@ -39,7 +39,8 @@ class BatchedEnvs {
   int obs_dim() const { return obs_dim_; }
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
 
-  void reset(std::uint64_t seed);
+  // Env i's seed sequence starts at seeds[i] (seeds.size() == num_envs).
+  void reset(const std::vector<std::uint64_t>& seeds);
   // actions: [N, max_agents, 2] (acceleration, yaw rate), read for alive slots only. Error
   // naming the env and agent for a non-finite action.
   void step(const float* actions);
@@ -79,7 +80,7 @@ class BatchedEnvs {
   bool stop_ = false;
   void (BatchedEnvs::*job_)(int) = nullptr;
   const float* step_actions_ = nullptr;
-  std::uint64_t reset_seed_ = 0;
+  std::vector<std::uint64_t> reset_seeds_;
   void reset_job(int i);
   void step_job(int i) { step_one(i, step_actions_); }
 };

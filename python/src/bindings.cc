@@ -271,9 +271,9 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("obs_dim", &BatchedEnvs::obs_dim)
       .def_property_readonly("threads", &BatchedEnvs::threads)
       .def("reset",
-           [](BatchedEnvs& b, std::uint64_t seed) {
+           [](BatchedEnvs& b, const std::vector<std::uint64_t>& seeds) {
              py::gil_scoped_release release;
-             b.reset(seed);
+             b.reset(seeds);
            })
       .def("step",
            [](BatchedEnvs& b, const py::array& actions) {
@@ -299,6 +299,12 @@ PYBIND11_MODULE(_core, m) {
              out["episode_length"] = view(b.episode_length(), {n}, self);
              out["agent_ids"] = view(b.agent_ids(), {n, k}, self);
              return out;
+           })
+      .def("episode_seeds",
+           [](BatchedEnvs& b) {
+             std::vector<std::uint64_t> seeds;
+             for (int i = 0; i < b.num_envs(); ++i) seeds.push_back(b.env(i).episode_seed());
+             return seeds;
            })
       .def("metrics_json", [](BatchedEnvs& b, int i) {
         if (i < 0 || i >= b.num_envs()) throw py::index_error("env index " + std::to_string(i));

@@ -25,7 +25,7 @@ DrivenEnv::DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSp
     scenario = &*loaded;
   }
   if (control.mode == ControlMode::kEgo && config.agents.ego.name == kLogReplay)
-    config.agents.ego = ControllerSpec{kPython, {}};
+    config.agents.ego = ControllerSpec{kPython, {}, {}};
   // The YAML's assignment decides which agents are simulated; a first Env reads it off.
   const Env assigned(config, *scenario);
   const std::vector<AgentId>& simulated = assigned.possible_agents();
@@ -55,9 +55,9 @@ DrivenEnv::DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSp
   // Python-driven agents get the role "python" (drawn and listed as such, no YAML controller).
   for (AgentId id : possible_) {
     if (id == ego)
-      config.agents.ego = ControllerSpec{kPython, {}};
+      config.agents.ego = ControllerSpec{kPython, {}, {}};
     else
-      config.agents.overrides[id] = ControllerSpec{kPython, {}};
+      config.agents.overrides[id] = ControllerSpec{kPython, {}, {}};
   }
   env_ = std::make_unique<Env>(config, *scenario);
   std::vector<int> external;

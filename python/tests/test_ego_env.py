@@ -7,7 +7,7 @@ import imapsim
 from conftest import DEFAULT, EMBEDDED_SCENE, SCENARIOS
 
 
-@pytest.mark.parametrize("scenario", [s for s in SCENARIOS if not s.startswith("scenarios/planning/")])
+@pytest.mark.parametrize("scenario", [s for s in SCENARIOS if "/planning/" not in s])
 def test_ego_env_conformance(scenario):
     env = imapsim.ego_env(scenario, episode_steps=4)
     assert env.observation_space.shape == (env._env.obs_dim,)

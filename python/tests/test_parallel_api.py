@@ -11,6 +11,16 @@ def test_there_are_scenarios_to_check():
     assert DEFAULT in SCENARIOS and len(SCENARIOS) >= 5
 
 
+def test_shipped_scenarios_by_name_from_any_directory():
+    env = imapsim.parallel_env("default")  # scenario_path: the checkout's scenarios/default.yaml
+    assert {env.roles[a] for a in env.possible_agents} == {"python"}
+    ego = imapsim.ego_env("lane_change", episode_steps=2)  # the others load ../models/imap_map.pt
+    ego.reset(seed=0)
+    ego.step(np.zeros(2, np.float32))
+    with pytest.raises(FileNotFoundError, match="no_such_scenario"):
+        imapsim.parallel_env("no_such_scenario")
+
+
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_parallel_api_conformance(scenario):
     env = imapsim.parallel_env(scenario, episode_steps=6)

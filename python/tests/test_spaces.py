@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import imapsim
+from conftest import DEFAULT
 from imapsim.spaces import _FallbackBox
 
 
@@ -25,7 +26,7 @@ def test_fallback_box_contains_samples_and_seeds():
 
 
 def test_env_spaces_describe_the_observations():
-    env = imapsim.parallel_env("scenarios/default.yaml", observation={"max_agents": 3, "max_road_points": 5})
+    env = imapsim.parallel_env(DEFAULT, observation={"max_agents": 3, "max_road_points": 5})
     a = env.possible_agents[0]
     space = env.observation_space(a)
     assert space.shape == (7 + 3 * 13 + 5 * 12,) and space.dtype == np.float32

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 import imapsim
-from conftest import DEFAULT
+from conftest import DEFAULT, REPO
 
-SCENES = ["scenarios/default.yaml", "scenarios/traffic_lights.yaml"]
+SCENES = [str(REPO / "scenarios" / "default.yaml"), str(REPO / "scenarios" / "traffic_lights.yaml")]
 
 
 def single_envs_reference(num_envs, seed, actions_seq, **overrides):
@@ -99,3 +99,24 @@ def test_vector_env_errors():
         vec.step(bad)
     with pytest.raises(ValueError, match="num_envs"):
         imapsim.VectorEnv(DEFAULT, num_envs=0)
+    with pytest.raises(ValueError, match="3 seeds for 2 envs"):
+        vec.reset(seed=[1, 2, 3])
+
+
+def test_per_env_seeds_and_auto_reset_seeds():
+    vec = imapsim.VectorEnv(DEFAULT, num_envs=2, episode_steps=2)
+    vec.reset(seed=[5, 9])
+    assert vec.episode_seeds == [5, 9]
+    vec.reset(seed=5)
+    assert vec.episode_seeds == [5, 6]  # seed + i
+    for _ in range(2):
+        vec.step(np.zeros((2, vec.max_agents, 2), np.float32))
+    # Both episodes ended and auto-reset with the next seed of each env's sequence, as a single
+    # env reset without a seed after reset(seed=5 + i).
+    expected = []
+    for i in range(2):
+        single = imapsim.parallel_env(DEFAULT, episode_steps=2)
+        single.reset(seed=5 + i)
+        single.reset()
+        expected.append(single.episode_seed)
+    assert vec.episode_seeds == expected and expected[0] not in (5, 6)

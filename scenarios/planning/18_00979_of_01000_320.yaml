@@ -18,7 +18,7 @@ agents:
     controller: ilf_mpc
     params:
       predictor: imap
-      model: models/imap_map.pt
+      model: ../../models/imap_map.pt
       horizon: 30
       samples: 64
       elites: 8
@@ -39,7 +39,7 @@ agents:
       reward.speed: 0.02
       reward.adversarial_speed: 0.0
       reward.min_distance_m: 1.0
-  others: {controller: imap, params: {model: models/imap_map.pt}, radius_m: 50, types: [vehicle]}
+  others: {controller: imap, params: {model: ../../models/imap_map.pt}, radius_m: 50, types: [vehicle]}
   rest: log_replay
 rewards: {progress: 1.0, collision: -10.0, offroad: -5.0, action_l2: -0.01}
 termination: {collision: true, offroad: false}

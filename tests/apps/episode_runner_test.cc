@@ -13,8 +13,8 @@ namespace {
 Env idm_env(int others) {
   EnvConfig c;
   c.name = "runner";
-  c.agents.ego = {"idm", {{"desired_speed_mps", "12"}}};
-  c.agents.others = {"constant_velocity", {}};
+  c.agents.ego = {"idm", {{"desired_speed_mps", "12"}}, {}};
+  c.agents.others = {"constant_velocity", {}, {}};
   c.agents.others_radius_m = 100;
   c.episode_steps = 30;
   return Env(c, testing::busy_road_scenario(others));
@@ -96,7 +96,7 @@ TEST(EpisodeRunner, ExternalActionErrorsNameTheAgent) {
 }
 
 TEST(EpisodeRunner, NumericAndStringParams) {
-  const ControllerParams p = to_controller_params({"idm", {{"desired_speed_mps", "12.5"}, {"mode", "keep"}}});
+  const ControllerParams p = to_controller_params({"idm", {{"desired_speed_mps", "12.5"}, {"mode", "keep"}}, {}});
   EXPECT_EQ(p.numbers.at("desired_speed_mps"), 12.5);
   EXPECT_EQ(p.options.at("mode"), "keep");
 }

@@ -80,6 +80,24 @@ TEST(EnvConfig, DataVariableResolvesAgainstImapsimData) {
   EXPECT_EQ(c.scene, "/data/root/womd/val/x.json.gz");
 }
 
+TEST(EnvConfig, ControllerFilePathsResolveAgainstTheYamlFolder) {
+  const EnvConfig c = parse(R"(
+scene: womd/a.json.gz
+agents:
+  ego: {controller: idm}
+  others: {controller: imap, params: {model: ../models/m.pt}}
+  overrides: [{id: 7, controller: imap, params: {model: m2.pt}}]
+)");
+  EXPECT_EQ(c.scene, "/base/womd/a.json.gz");
+  // Every spec read from the file carries the folder its relative paths are written against.
+  EXPECT_EQ(c.agents.others.base_dir, std::filesystem::path("/base"));
+  EXPECT_EQ(c.agents.overrides.at(7).base_dir, std::filesystem::path("/base"));
+  EXPECT_EQ(resolve_data_path(c.agents.others.params.at("model"), c.agents.others.base_dir),
+            std::filesystem::path("/base/../models/m.pt"));
+  EXPECT_EQ(resolve_data_path("/abs/m.pt", "/base"), std::filesystem::path("/abs/m.pt"));
+  EXPECT_EQ(resolve_data_path("m.pt", ""), std::filesystem::path("m.pt"));  // no folder: working directory
+}
+
 TEST(EnvConfig, ErrorsNameTheFileAndTheKey) {
   const auto has = [](const std::string& msg, const std::string& part) {
     return msg.find(part) != std::string::npos && msg.find("test.yaml") != std::string::npos;

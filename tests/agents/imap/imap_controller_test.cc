@@ -422,9 +422,17 @@ TEST(ImapController, ErrorsNameTheFileParameterAndAgent) {
 }
 
 TEST(ImapController, ModelPathsResolveLikeScenarioPaths) {
-  EXPECT_EQ(resolve_model_path("/abs/m.pt"), fs::path("/abs/m.pt"));
-  EXPECT_EQ(resolve_model_path("models/m.pt"), fs::current_path() / "models/m.pt");
-  EXPECT_EQ(resolve_model_path("$IMAPSIM_DATA/m.pt"), data_root() / "m.pt");
+  // A YAML's model path resolves against the YAML's folder, like its scene path.
+  ControllerParams cp;
+  cp.base_dir = "/yaml/folder";
+  cp.set_option("model", "/abs/m.pt");
+  EXPECT_EQ(cp.get_path("model", ""), fs::path("/abs/m.pt"));
+  cp.set_option("model", "../models/m.pt");
+  EXPECT_EQ(cp.get_path("model", ""), fs::path("/yaml/folder/../models/m.pt"));
+  cp.set_option("model", "$IMAPSIM_DATA/m.pt");
+  EXPECT_EQ(cp.get_path("model", ""), data_root() / "m.pt");
+  // A built-in default (not given) names a repository file, relative to the working directory.
+  EXPECT_EQ(ControllerParams{}.get_path("sampp_model", "models/s.pt"), fs::path("models/s.pt"));
   // The cache reloads a rewritten file.
   const fs::path p = imapsim::testing::temp_dir() / "cached.pt";
   fs::copy_file(tiny_model(), p);
