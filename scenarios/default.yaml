@@ -1,6 +1,6 @@
 # The default demo: a three-lane WOMD road (train/ scene 246 of shard 132, see womd/README.md).
 # The ego follows its lane with IDM; the vehicles within 50 m are driven by the shipped +Map IMAP
-# policy (models/imap_map.pt, see models/README.md; run from the repository root); everything
+# policy (models/imap_map.pt, see models/README.md; paths are relative to this file); everything
 # else log-replays.
 name: default
 scene: womd/tfrecord-00132-of-00150_246.json.gz
