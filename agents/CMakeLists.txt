@@ -4,10 +4,11 @@ imapsim_library(imapsim_agents
   SOURCES registry.cc log_replay.cc constant_velocity.cc idm.cc hard_brake.cc
   PUBLIC_DEPS imapsim_env_core)
 
-# A cache list, so that a build can leave out a half-written sub-library: -DIMAPSIM_AGENTS_SUBDIRS=
-set(IMAPSIM_AGENTS_SUBDIRS "imap;sampp" CACHE STRING "agents/ sub-libraries to build when present")
-foreach(dir ${IMAPSIM_AGENTS_SUBDIRS})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# EpisodeRunner: an Env run with the controllers its config assigns (and agents driven from
+# outside), used by the command line, the evaluations and the Python package.
+imapsim_library(imapsim_episode
+  SOURCES episode_runner.cc
+  PUBLIC_DEPS imapsim_env imapsim_agents)
+
+add_subdirectory(imap)
+add_subdirectory(sampp)

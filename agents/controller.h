@@ -19,10 +19,6 @@ class Controller {
   virtual ~Controller() = default;
   virtual std::string name() const = 0;
 
-  // Log replay is the one controller the engine runs itself: its agents are placed on the
-  // recorded states (exact, ADE = 0) instead of being stepped through the unicycle.
-  virtual bool replays_log() const { return false; }
-
   // Called once per episode, after Env::reset, with the track indices it controls.
   virtual void reset(const WorldView& world, std::span<const int> agents, std::uint64_t seed) = 0;
 

@@ -11,7 +11,7 @@ void LogReplayController::reset(const WorldView&, std::span<const int>, std::uin
 
 void LogReplayController::act(const WorldView&, std::span<const int>, std::span<Action>) {
   IMAPSIM_CHECK(false, "LogReplayController::act called: log-replay agents are placed on the "
-                       "log by the Env (replays_log() is true) and never produce actions");
+                       "log by the Env (controller name log_replay) and never produce actions");
 }
 
 }  // namespace imapsim

@@ -1,7 +1,7 @@
 #pragma once
 // Log replay: non-reactive, the agents follow the recording exactly (ADE = 0). The Env places
-// these agents on their logged states itself (replays_log() is true), so act() is never called;
-// calling it is a contract violation.
+// agents assigned kLogReplay on their logged states itself (env/env_config.h), so act() is never
+// called; calling it is a contract violation. The class exists so the name is in the registry.
 #include "agents/controller.h"
 
 namespace imapsim {
@@ -15,7 +15,6 @@ class LogReplayController final : public Controller {
   explicit LogReplayController(const ControllerParams& params);
 
   std::string name() const override { return "log_replay"; }
-  bool replays_log() const override { return true; }
   void reset(const WorldView& world, std::span<const int> agents, std::uint64_t seed) override;
   // Throws ContractError: the Env replays the log for these agents without asking.
   void act(const WorldView& world, std::span<const int> agents, std::span<Action> out) override;

@@ -33,7 +33,7 @@
 #include "agents/imap/scenario_dir.h"
 #include "agents/registry.h"
 #include "apps/commands.h"
-#include "apps/episode_runner.h"
+#include "agents/episode_runner.h"
 #include "env/collision/collision_checker.h"
 #include "env/core/error.h"
 #include "env/env.h"

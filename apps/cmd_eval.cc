@@ -156,11 +156,7 @@ Handler register_eval(CLI::App& sub) {
   pred->add_option("--seed", o->seed, "Seed of the bootstrap draws");
   pred->add_option("--threads", o->threads, "Torch threads")->check(CLI::PositiveNumber);
   pred->add_option("--max-files", o->max_files, "Read at most this many scenes (0: all)");
-#if IMAPSIM_HAVE_PLANNERS
   Handler planning = add_eval_planning(sub);
-#else
-  Handler planning = [] { return -1; };
-#endif
   Handler closed_loop = add_eval_closed_loop(sub);
   return [o, pred, planning, closed_loop]() -> int {
     if (pred->parsed()) return run_prediction(*o);

@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
-#include "apps/episode_runner.h"
+#include "agents/episode_runner.h"
 #include "apps/metrics_report.h"
 #include "apps/progress_bar.h"
 #include "env/core/error.h"

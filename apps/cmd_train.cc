@@ -10,9 +10,7 @@
 
 #include "agents/imap/scenario_dir.h"
 #include "agents/imap/trainer.h"
-#ifdef IMAPSIM_HAVE_SAMPP
 #include "agents/sampp/sampp_trainer.h"
-#endif
 #include "apps/commands.h"
 #include "env/core/error.h"
 
@@ -98,9 +96,6 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--t0-max", o->t0_max, "Last training start step (-1: up to the end of each scene; local: -1, paper: 60)");
   return [o]() -> int {
     const bool is_sampp = o->model != "imap";
-#ifndef IMAPSIM_HAVE_SAMPP
-    if (is_sampp) IMAPSIM_FAIL("--model ", o->model, ": this imapsim was built without agents/sampp");
-#endif
     bool nlls = false;
     const auto variant = imap::parse_variant(o->variant, &nlls);
     if (!variant) IMAPSIM_FAIL("--variant '", o->variant, "' is unknown");
@@ -158,14 +153,12 @@ Handler register_train(CLI::App& sub) {
       auto result = imap::train_imap(c, train, val, &std::cout);
       epochs = std::move(result.epochs), best_epoch = result.best_epoch;
     } else {
-#ifdef IMAPSIM_HAVE_SAMPP
       sampp::SamppTrainConfig sc;
       sc.model.variant = *sampp::parse_sampp_variant(o->model);
       sc.model.history_steps = c.window.history_steps, sc.model.horizon = c.window.horizon;
       sc.train = c;
       auto result = sampp::train_sampp(sc, train, val, &std::cout);
       epochs = std::move(result.epochs), best_epoch = result.best_epoch;
-#endif
     }
     if (best_epoch > 0) {
       const auto& b = epochs.at(best_epoch - 1 - (epochs.front().epoch - 1));

@@ -7,9 +7,7 @@
 
 #include "agents/imap/imap_controller.h"
 #include "apps/commands.h"
-#if IMAPSIM_HAVE_PLANNERS
 #include "planners/planner_controller.h"
-#endif
 #include "env/core/error.h"
 
 int main(int argc, char** argv) {
@@ -20,9 +18,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   imapsim::imap::register_imap_controller();  // the `imap` controller for scenario YAMLs
-#if IMAPSIM_HAVE_PLANNERS
   imapsim::planners::register_planner_controllers();  // ilf_mpc, ibr_mpc, mpc for the ego
-#endif
   CLI::App app{"imapsim: multi-agent driving simulator for interactive prediction and planning"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "imapsim 0.1.0");

@@ -29,3 +29,27 @@ function(imapsim_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "IMAPSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
+
+# Precompiled LibTorch headers. <torch/torch.h> costs about 15 s of CPU per translation unit on
+# the project's 2-core machine, and about 65 of them include it (measured from the build's
+# dependency files): most of a full build. A target with several such files compiles the header
+# once: the static libraries share one PCH (built by the first of them, imapsim_imap: they all
+# have position-independent code and the same flags), the executables (app, tests, benchmarks)
+# another, built by the first executable that asks. -Winvalid-pch reports a PCH that the compiler
+# could not use (it then parses the header as usual: slower, never wrong).
+function(imapsim_torch_pch target)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "STATIC_LIBRARY")
+    set(host_property IMAPSIM_TORCH_PCH_LIBRARY)
+  else()
+    set(host_property IMAPSIM_TORCH_PCH_EXECUTABLE)
+  endif()
+  get_property(host GLOBAL PROPERTY ${host_property})
+  if(host)
+    target_precompile_headers(${target} REUSE_FROM ${host})
+  else()
+    target_precompile_headers(${target} PRIVATE <torch/torch.h>)
+    set_property(GLOBAL PROPERTY ${host_property} ${target})
+  endif()
+  target_compile_options(${target} PRIVATE -Winvalid-pch)
+endfunction()

@@ -3,9 +3,7 @@ imapsim_library(imapsim_env_core
   SOURCES core/error.cc core/data_path.cc road_graph.cc scenario.cc dynamics.cc)
 
 foreach(dir io io/womd_tfrecord io/lyft_zarr io/commonroad collision sensors draw)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
 
 # The episode engine on top of the loaders and the collision checker.

@@ -16,7 +16,7 @@ set(IMAPSIM_PYTHON_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/imapsim)
 pybind11_add_module(_core MODULE NO_EXTRAS
   src/bindings.cc src/batched_envs.cc src/driven_env.cc src/scenario_config.cc)
 target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(_core PRIVATE imapsim_app_support imapsim_imap imapsim_planners imapsim_render imapsim_io
+target_link_libraries(_core PRIVATE imapsim_app_support imapsim_episode imapsim_imap imapsim_planners imapsim_render imapsim_io
   yaml-cpp)
 target_compile_definitions(_core PRIVATE IMAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IMAPSIM_PYTHON_PACKAGE_DIR})

@@ -6,7 +6,5 @@ target_compile_definitions(imapsim_test_support PRIVATE IMAPSIM_SOURCE_DIR_DEFAU
 target_link_libraries(imapsim_test_support PUBLIC GTest::gtest imapsim_env_core)
 
 foreach(dir env env/io env/io/womd_tfrecord env/io/lyft_zarr env/io/commonroad env/collision env/sensors env/draw agents planners render apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

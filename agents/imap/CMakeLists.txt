@@ -14,6 +14,7 @@ imapsim_library(imapsim_imap
   PUBLIC_DEPS imapsim_env_core ${TORCH_LIBRARIES}
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_options(imapsim_imap PUBLIC ${TORCH_CXX_FLAGS})
+imapsim_torch_pch(imapsim_imap)
 
 # The inference-only policy step (fast_step.cc, fast_step_local.cc) calls BLAS directly (the library LibTorch uses:
 # Debian's libblas.so.3 alternative, OpenBLAS) and needs OpenMP for its at::parallel_for, a
@@ -21,19 +22,14 @@ target_compile_options(imapsim_imap PUBLIC ${TORCH_CXX_FLAGS})
 # that file gets -fopenmp, so no other code of the library changes how it runs.
 find_package(BLAS REQUIRED)
 find_package(OpenMP REQUIRED)
-set_source_files_properties(fast_step.cc PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
+# (-fopenmp predefines _OPENMP, so the library's precompiled LibTorch header does not apply.)
+set_source_files_properties(fast_step.cc PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}" SKIP_PRECOMPILE_HEADERS ON)
 target_link_libraries(imapsim_imap PRIVATE ${BLAS_LIBRARIES} ${OpenMP_CXX_LIBRARIES})
 
-# The WOMD loader is written in parallel (env/io); use it when its target exists.
-if(TARGET imapsim_io)
-  target_link_libraries(imapsim_imap PRIVATE imapsim_io)
-  target_compile_definitions(imapsim_imap PRIVATE IMAPSIM_IMAP_HAVE_IO=1)
-endif()
+target_link_libraries(imapsim_imap PRIVATE imapsim_io)
 
 # The `imap` controller (imap_controller.cc): the policy in closed loop in the Env, registered with
 # the controller registry. Part of this library so that everything linking the policy (the app,
 # benchmarks, tests) can register it without another target.
-if(TARGET imapsim_env AND TARGET imapsim_agents)
-  target_sources(imapsim_imap PRIVATE imap_controller.cc)
-  target_link_libraries(imapsim_imap PUBLIC imapsim_agents imapsim_env)
-endif()
+target_sources(imapsim_imap PRIVATE imap_controller.cc)
+target_link_libraries(imapsim_imap PUBLIC imapsim_agents imapsim_env)

@@ -4,3 +4,4 @@ imapsim_library(imapsim_sampp
   SOURCES sampp_model.cc sampp.cc sampp_trainer.cc
   PUBLIC_DEPS imapsim_imap
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+imapsim_torch_pch(imapsim_sampp)

@@ -6,7 +6,7 @@
 #include <iomanip>
 #include <sstream>
 
-#include "apps/episode_runner.h"
+#include "agents/episode_runner.h"
 #include "env/core/error.h"
 #include "env/env.h"
 #include "env/metrics.h"

@@ -7,7 +7,7 @@
 #include <map>
 #include <sstream>
 
-#include "apps/episode_runner.h"
+#include "agents/episode_runner.h"
 #include "env/core/error.h"
 #include "env/env.h"
 #include "planners/planner_controller.h"

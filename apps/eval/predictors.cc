@@ -3,9 +3,7 @@
 #include "agents/imap/model_io.h"
 #include "agents/imap/torch_unicycle.h"
 #include "env/core/error.h"
-#if IMAPSIM_HAVE_SAMPP
 #include "agents/sampp/sampp.h"
-#endif
 
 namespace imapsim::eval {
 
@@ -45,7 +43,6 @@ class ImapRollout final : public Predictor {
   imap::LoadedModel model_;
 };
 
-#if IMAPSIM_HAVE_SAMPP
 class SamppDecoder final : public Predictor {
  public:
   explicit SamppDecoder(const std::filesystem::path& file) : model_(sampp::load_sampp(file)) {
@@ -61,7 +58,6 @@ class SamppDecoder final : public Predictor {
  private:
   sampp::LoadedSampp model_;
 };
-#endif
 
 }  // namespace
 
@@ -74,11 +70,7 @@ std::unique_ptr<Predictor> make_imap_predictor(const std::filesystem::path& mode
 }
 
 std::unique_ptr<Predictor> make_sampp_predictor(const std::filesystem::path& model_file) {
-#if IMAPSIM_HAVE_SAMPP
   return std::make_unique<SamppDecoder>(model_file);
-#else
-  IMAPSIM_FAIL(model_file.string(), ": this build has no SAMPP (agents/sampp was not built)");
-#endif
 }
 
 const std::vector<RowSpec>& table_rows() {

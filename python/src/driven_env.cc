@@ -62,7 +62,7 @@ DrivenEnv::DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSp
   env_ = std::make_unique<Env>(config, *scenario);
   std::vector<int> external;
   for (AgentId id : possible_) external.push_back(env_->track_index(id));
-  runner_ = std::make_unique<apps::EpisodeRunner>(*env_, external);
+  runner_ = std::make_unique<EpisodeRunner>(*env_, external);
   if (render) env_->set_renderer(std::make_unique<OsmesaRenderer>(*render));
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // One environment as the Python package sees it: the Env, the YAML controllers of the agents
-// Python does not drive (apps::EpisodeRunner), and the set of agents Python drives.
+// Python does not drive (EpisodeRunner), and the set of agents Python drives.
 //
 // Python-driven ("controlled") agents:
 //   kAll   every simulated agent at the start step (Env::possible_agents); the YAML controllers
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/episode_runner.h"
+#include "agents/episode_runner.h"
 #include "env/env.h"
 #include "render/render_options.h"
 
@@ -54,7 +54,7 @@ class DrivenEnv {
   bool done() const { return env_->done(); }
   Env& env() { return *env_; }
   const Env& env() const { return *env_; }
-  apps::EpisodeRunner& runner() { return *runner_; }
+  EpisodeRunner& runner() { return *runner_; }
   // The current frame with the controllers' overlays; Error when built without rendering.
   RgbImage render();
 
@@ -63,7 +63,7 @@ class DrivenEnv {
   AgentMap<T> controlled_only(AgentMap<T>&& all) const;
 
   std::unique_ptr<Env> env_;
-  std::unique_ptr<apps::EpisodeRunner> runner_;
+  std::unique_ptr<EpisodeRunner> runner_;
   std::vector<AgentId> possible_;
   std::optional<std::mt19937_64> seeder_;
 };

@@ -15,7 +15,6 @@ TEST(ConstantVelocity, OutputsZerosAndKeepsSpeedAndHeading) {
   const int a = w.add_agent({1, 2}, 0.7, 6.0);
   const int b = w.add_agent({-5, 0}, -2.0, 0.0);
   ConstantVelocityController c;
-  EXPECT_FALSE(c.replays_log());
   const std::vector<int> agents{a, b};
   c.reset(w.view(), agents, 3);
   for (int t = 0; t < 30; ++t) {

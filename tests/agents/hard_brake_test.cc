@@ -23,7 +23,6 @@ TEST(HardBrake, BrakesAtTheConfiguredDecelerationToAStopAndNeverReverses) {
   p.set("decel_mps2", 3.0);
   auto c = make_controller("hard_brake", p);
   EXPECT_EQ(c->name(), "hard_brake");
-  EXPECT_FALSE(c->replays_log());
   const std::vector<int> agents{fast, slow, stopped};
   c->reset(w.view(), agents, 1);
   const double dt = w.dynamics.dt_s;

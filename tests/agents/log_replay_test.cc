@@ -14,7 +14,6 @@ TEST(LogReplay, IsReplayedByTheEnvAndNeverActs) {
   testing::TestWorld w;
   w.add_agent({0, 0}, 0.0, 5.0);
   LogReplayController c;
-  EXPECT_TRUE(c.replays_log());
   EXPECT_EQ(c.name(), "log_replay");
   const std::vector<int> agents{0};
   c.reset(w.view(), agents, 1);

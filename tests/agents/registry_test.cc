@@ -32,9 +32,7 @@ TEST(Registry, KnowsTheBuiltInsSorted) {
 
 TEST(Registry, BuildsEachBuiltInByName) {
   EXPECT_EQ(make_controller("log_replay")->name(), "log_replay");
-  EXPECT_TRUE(make_controller("log_replay")->replays_log());
   EXPECT_EQ(make_controller("constant_velocity")->name(), "constant_velocity");
-  EXPECT_FALSE(make_controller("constant_velocity")->replays_log());
   EXPECT_EQ(make_controller("idm")->name(), "idm");
 }
 

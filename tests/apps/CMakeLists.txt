@@ -1,5 +1,5 @@
 imapsim_test(apps_test
-  SOURCES cli_test.cc episode_runner_test.cc
+  SOURCES cli_test.cc
   DEPS imapsim_app_support imapsim_render nlohmann_json::nlohmann_json)
 # The CLI tests run the real binary.
 add_dependencies(apps_test imapsim)

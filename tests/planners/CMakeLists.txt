@@ -1,17 +1,17 @@
-# Tests of planners/ (built only with agents/imap, like the library).
-if(TARGET imapsim_planners)
-  imapsim_test(planners_core_test
-    SOURCES cem_test.cc tensor_geometry_test.cc edge_field_test.cc reward_test.cc road_tensors_test.cc
-    DEPS imapsim_planners)
-  imapsim_test(planners_mpc_test
-    SOURCES predictor_test.cc mpc_test.cc
-    DEPS imapsim_planners)
-  # The planners as Env controllers (synthetic road and the embedded default scene).
-  imapsim_test(planners_controller_test
-    SOURCES planner_controller_test.cc
-    DEPS imapsim_planners imapsim_env)
-  # Real WOMD scenes (../shared/data; the test fails when the data is missing).
-  imapsim_test(planners_womd_test
-    SOURCES womd_planning_test.cc
-    DEPS imapsim_planners)
-endif()
+# Tests of planners/.
+imapsim_test(planners_core_test
+  SOURCES cem_test.cc tensor_geometry_test.cc edge_field_test.cc reward_test.cc road_tensors_test.cc
+  DEPS imapsim_planners)
+imapsim_torch_pch(planners_core_test)
+imapsim_test(planners_mpc_test
+  SOURCES predictor_test.cc mpc_test.cc
+  DEPS imapsim_planners)
+imapsim_torch_pch(planners_mpc_test)
+# The planners as Env controllers (synthetic road and the embedded default scene).
+imapsim_test(planners_controller_test
+  SOURCES planner_controller_test.cc
+  DEPS imapsim_planners imapsim_env)
+# Real WOMD scenes (../shared/data; the test fails when the data is missing).
+imapsim_test(planners_womd_test
+  SOURCES womd_planning_test.cc
+  DEPS imapsim_planners)

@@ -10,11 +10,9 @@ imapsim_test(commonroad_io_test
   DEPS imapsim_io nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
 # Downstream: Env log replay and a rendered frame.
-if(TARGET imapsim_env AND TARGET imapsim_render)
-  imapsim_test(commonroad_scene_test
-    SOURCES commonroad_scene_test.cc ${PROJECT_SOURCE_DIR}/tests/render/lsan_suppressions.cc
-    DEPS imapsim_env imapsim_render)
-endif()
+imapsim_test(commonroad_scene_test
+  SOURCES commonroad_scene_test.cc ${PROJECT_SOURCE_DIR}/tests/render/lsan_suppressions.cc
+  DEPS imapsim_env imapsim_render)
 
 if(IMAPSIM_FUZZ)
   add_executable(commonroad_fuzz commonroad_fuzz.cc)

@@ -2,9 +2,7 @@ imapsim_test(lyft_zarr_test
   SOURCES lyft_zarr_test.cc
   DEPS imapsim_lyft_zarr)
 
-# Through the scenario loader's format registry (needs imapsim_io).
-if(TARGET imapsim_io)
-  imapsim_test(lyft_zarr_registry_test
-    SOURCES lyft_zarr_registry_test.cc
-    DEPS imapsim_lyft_zarr imapsim_io)
-endif()
+# Through the scenario loader's format registry.
+imapsim_test(lyft_zarr_registry_test
+  SOURCES lyft_zarr_registry_test.cc
+  DEPS imapsim_lyft_zarr imapsim_io)

@@ -4,12 +4,10 @@ imapsim_test(womd_tfrecord_test
           womd_tfrecord_fuzz_smoke_test.cc
   DEPS imapsim_womd_tfrecord imapsim_womd_proto)
 
-# Equivalence with the JSON loader (needs imapsim_io, written alongside).
-if(TARGET imapsim_io)
-  imapsim_test(womd_tfrecord_equivalence_test
-    SOURCES womd_tfrecord_equivalence_test.cc
-    DEPS imapsim_womd_tfrecord imapsim_io)
-endif()
+# Equivalence with the JSON loader.
+imapsim_test(womd_tfrecord_equivalence_test
+  SOURCES womd_tfrecord_equivalence_test.cc
+  DEPS imapsim_womd_tfrecord imapsim_io)
 
 if(IMAPSIM_FUZZ)
   add_executable(womd_tfrecord_fuzz womd_tfrecord_fuzz.cc)

@@ -1,4 +1,4 @@
-#include "apps/episode_runner.h"
+#include "agents/episode_runner.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,7 +8,7 @@
 #include "agents/registry.h"
 #include "env/core/error.h"
 
-namespace imapsim::apps {
+namespace imapsim {
 
 ControllerParams to_controller_params(const ControllerSpec& spec) {
   ControllerParams params;
@@ -144,4 +144,4 @@ EpisodeResult EpisodeRunner::run(std::uint64_t seed, int max_steps, const std::f
   return result;
 }
 
-}  // namespace imapsim::apps
+}  // namespace imapsim

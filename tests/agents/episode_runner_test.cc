@@ -1,4 +1,4 @@
-#include "apps/episode_runner.h"
+#include "agents/episode_runner.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include "env/core/error.h"
 #include "tests/support/scene_builder.h"
 
-namespace imapsim::apps {
+namespace imapsim {
 namespace {
 
 Env idm_env(int others) {
@@ -102,4 +102,4 @@ TEST(EpisodeRunner, NumericAndStringParams) {
 }
 
 }  // namespace
-}  // namespace imapsim::apps
+}  // namespace imapsim

@@ -13,7 +13,7 @@
 #include "agents/registry.h"
 #include "env/env.h"
 
-namespace imapsim::apps {
+namespace imapsim {
 
 struct EpisodeResult {
   EpisodeMetrics metrics;
@@ -64,4 +64,4 @@ class EpisodeRunner {
 
 ControllerParams to_controller_params(const ControllerSpec& spec);
 
-}  // namespace imapsim::apps
+}  // namespace imapsim
