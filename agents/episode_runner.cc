@@ -60,8 +60,8 @@ EpisodeRunner::EpisodeRunner(Env& env, std::vector<int> external) : env_(env), e
 
 EpisodeRunner::~EpisodeRunner() = default;
 
-ResetResult EpisodeRunner::reset(std::uint64_t seed) {
-  ResetResult result = env_.reset(seed);
+ResetResult EpisodeRunner::reset(std::uint64_t seed, const ResetOptions& options) {
+  ResetResult result = env_.reset(seed, options);
   returns_.clear();
   last_ = StepResult{};
   const WorldView view = env_.view();

@@ -28,8 +28,9 @@ class EpisodeRunner {
   explicit EpisodeRunner(Env& env, std::vector<int> external = {});
   ~EpisodeRunner();
 
-  // Resets the env with `seed` and every controller with a seed drawn from the env's rng.
-  ResetResult reset(std::uint64_t seed);
+  // Resets the env with `seed` (and `options`) and every controller with a seed drawn from the
+  // env's rng.
+  ResetResult reset(std::uint64_t seed, const ResetOptions& options = {});
   // One env step (no-op returning false when the episode is over). `external_actions` holds one
   // action per live external agent; an action for any other agent is an Error naming it.
   bool step(const AgentMap<Action>& external_actions = {});

@@ -48,13 +48,13 @@ class EgoEnv(_EnvBase):
         self._np_random = value
 
     def reset(self, *, seed=None, options=None):
-        _check_options(options)
+        options = _check_options(options)
         if seed is not None:
             seed = int(seed)
             if seed < 0:
                 raise ValueError(f"reset: seed must be >= 0, got {seed}")
             self._np_random = np.random.default_rng(seed)
-        observations, infos = self._env.reset(seed)
+        observations, infos = self._env.reset(seed, float(options.get("initial_position_noise_m", 0.0)))
         self._episode_over = False
         return observations[self.ego], infos[self.ego]
 

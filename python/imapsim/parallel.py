@@ -24,7 +24,10 @@ except ImportError:
 RENDER_MODES = ["rgb_array"]
 
 
-def _check_options(options, allowed=()):
+RESET_OPTIONS = ("initial_position_noise_m",)
+
+
+def _check_options(options, allowed=RESET_OPTIONS):
     if options is None:
         return {}
     if not isinstance(options, dict):
@@ -89,7 +92,9 @@ class ParallelEnv(_ParallelBase):
         return len(self.possible_agents)
 
     def reset(self, seed=None, options=None):
-        _check_options(options)
+        """options: {"initial_position_noise_m": sigma} adds Gaussian noise (drawn from the episode
+        seed) to the start positions of the simulated agents."""
+        options = _check_options(options)
         if seed is not None:
             seed = int(seed)
             if seed < 0:
@@ -97,7 +102,7 @@ class ParallelEnv(_ParallelBase):
             for i, agent in enumerate(self.possible_agents):
                 self.action_spaces[agent].seed(seed + i)
                 self.observation_spaces[agent].seed(seed + i)
-        observations, infos = self._env.reset(seed)
+        observations, infos = self._env.reset(seed, float(options.get("initial_position_noise_m", 0.0)))
         self.agents = list(observations)
         return observations, infos
 

@@ -224,11 +224,13 @@ PYBIND11_MODULE(_core, m) {
                                return d;
                              })
       .def("reset",
-           [](DrivenEnv& e, std::optional<std::uint64_t> seed) {
-             const ResetResult r = e.reset(seed);
+           [](DrivenEnv& e, std::optional<std::uint64_t> seed, double initial_position_noise_m) {
+             ResetOptions options;
+             options.initial_position_noise_m = initial_position_noise_m;
+             const ResetResult r = e.reset(seed, options);
              return py::make_tuple(obs_dict(r.observations), infos_dict(r.infos));
            },
-           py::arg("seed") = py::none())
+           py::arg("seed") = py::none(), py::arg("initial_position_noise_m") = 0.0)
       .def("step",
            [](DrivenEnv& e, const py::dict& actions) {
              const AgentMap<Action> a = actions_of(e, actions);

@@ -82,7 +82,7 @@ AgentMap<T> DrivenEnv::controlled_only(AgentMap<T>&& all) const {
   return std::move(all);
 }
 
-ResetResult DrivenEnv::reset(std::optional<std::uint64_t> seed) {
+ResetResult DrivenEnv::reset(std::optional<std::uint64_t> seed, const ResetOptions& options) {
   std::uint64_t episode_seed = 0;
   if (seed) {
     seeder_.emplace(*seed);
@@ -93,7 +93,7 @@ ResetResult DrivenEnv::reset(std::optional<std::uint64_t> seed) {
   } else {
     episode_seed = (*seeder_)();
   }
-  ResetResult all = runner_->reset(episode_seed);
+  ResetResult all = runner_->reset(episode_seed, options);
   return {controlled_only(std::move(all.observations)), controlled_only(std::move(all.infos))};
 }
 

@@ -47,7 +47,7 @@ class DrivenEnv {
   // Observations and infos of the controlled agents only (the YAML-driven ones act inside).
   // Seeding as Gymnasium does: a seed restarts the episode seed sequence; without one the next
   // episode seed is drawn from the sequence (the config's seed starts it on the first reset).
-  ResetResult reset(std::optional<std::uint64_t> seed);
+  ResetResult reset(std::optional<std::uint64_t> seed, const ResetOptions& options = {});
   std::uint64_t episode_seed() const { return env_->seed(); }
   StepResult step(const AgentMap<Action>& actions);
 

@@ -75,6 +75,8 @@ def test_bad_constructor_arguments():
         imapsim.parallel_env(DEFAULT).reset(options={"start_step": 3})
     with pytest.raises(ValueError, match="options must be a dict"):
         imapsim.parallel_env(DEFAULT).reset(options=3)
+    with pytest.raises(ValueError, match="initial_position_noise_m"):
+        imapsim.parallel_env(DEFAULT).reset(options={"initial_position_noise_m": -1.0})
 
 
 def test_render_without_mode_warns_and_returns_none():

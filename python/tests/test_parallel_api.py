@@ -99,6 +99,19 @@ def test_reset_is_deterministic_and_seeds_restart_the_sequence():
     assert s1 == 5 and s2 == env2.episode_seed and s2 != 5
 
 
+def test_reset_option_initial_position_noise():
+    env = imapsim.parallel_env(DEFAULT)
+    env.reset(seed=3)
+    clean = env.state().copy()
+    env.reset(seed=3, options={"initial_position_noise_m": 0.5})
+    noisy = env.state().copy()
+    env.reset(seed=3, options={"initial_position_noise_m": 0.5})
+    assert np.array_equal(env.state(), noisy)  # drawn from the episode seed
+    moved = np.linalg.norm(noisy[:, :2] - clean[:, :2], axis=1)
+    simulated = [i for i, name in enumerate(env.roles) if env.roles[name] == "python"]
+    assert moved[simulated].max() > 0.1 and 0.05 < np.median(moved[simulated]) < 2.0
+
+
 def test_subset_of_agents_from_python_the_others_keep_their_controllers():
     full = imapsim.parallel_env(DEFAULT)
     assert len(full.possible_agents) >= 3
