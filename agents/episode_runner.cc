@@ -87,6 +87,9 @@ bool EpisodeRunner::step(const AgentMap<Action>& external_actions) {
       IMAPSIM_FAIL("step: agent ", id, " is driven by its controller '", roles_[i], "', not from outside");
     actions[id] = action;  // Env::step checks liveness and finiteness, naming the agent
   }
+  // Env::step checks the actions too, but only after the controllers below have acted (and
+  // advanced their recurrent state): a caller's mistake is caught here first, so that after the
+  // error the episode continues exactly as if the bad call had not been made.
   for (int i : external_) {
     const AgentId id = env_.scenario().tracks[i].id;
     if (now.present[i] && std::binary_search(env_.agents().begin(), env_.agents().end(), id) && !actions.count(id))

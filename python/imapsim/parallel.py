@@ -136,7 +136,7 @@ class ParallelEnv(_ParallelBase):
         return json.loads(self._env.metrics_json())
 
     def returns(self):
-        """Summed reward per simulated agent since the last reset."""
+        """Summed reward per agent driven from Python since the last reset."""
         return self._env.returns()
 
     @property

@@ -46,16 +46,15 @@ class VectorEnv:
         self.max_agents = self._envs.max_agents
         self.obs_dim = self._envs.obs_dim
         self.threads = self._envs.threads
-        probe = _core.DrivenEnv(configs[0], mode, names, None)
-        self.single_observation_space = Box(probe.observation_low, probe.observation_high, dtype=np.float32)
-        self.single_action_space = Box(probe.action_low, probe.action_high, dtype=np.float32)
+        bounds = self._envs  # every env shares the observation and action bounds
+        self.single_observation_space = Box(bounds.observation_low, bounds.observation_high, dtype=np.float32)
+        self.single_action_space = Box(bounds.action_low, bounds.action_high, dtype=np.float32)
         shape = (self.num_envs, self.max_agents)
-        self.observation_space = Box(np.broadcast_to(probe.observation_low, shape + (self.obs_dim,)),
-                                     np.broadcast_to(probe.observation_high, shape + (self.obs_dim,)),
+        self.observation_space = Box(np.broadcast_to(bounds.observation_low, shape + (self.obs_dim,)),
+                                     np.broadcast_to(bounds.observation_high, shape + (self.obs_dim,)),
                                      dtype=np.float32)
-        self.action_space = Box(np.broadcast_to(probe.action_low, shape + (2,)),
-                                np.broadcast_to(probe.action_high, shape + (2,)), dtype=np.float32)
-        del probe
+        self.action_space = Box(np.broadcast_to(bounds.action_low, shape + (2,)),
+                                np.broadcast_to(bounds.action_high, shape + (2,)), dtype=np.float32)
         self._arrays = self._envs.arrays()
         self._was_reset = False
 

@@ -145,7 +145,7 @@ void BatchedEnvs::step_one(int i, const float* actions) {
         IMAPSIM_FAIL("VectorEnv: env ", i, " agent ", ids[k], " (slot ", k, ") has a non-finite action (", a[0], ", ", a[1], ")");
       act[ids[k]] = Action{a[0], a[1]};
     }
-    const StepResult r = env.step(act);
+    const StepResult& r = env.step(act);
     std::fill(rewards_.begin() + base, rewards_.begin() + base + max_agents_, 0.0f);
     std::fill(terminated_.begin() + base, terminated_.begin() + base + max_agents_, 0);
     std::fill(truncated_.begin() + base, truncated_.begin() + base + max_agents_, 0);

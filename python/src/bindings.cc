@@ -66,23 +66,26 @@ py::dict info_dict(const AgentInfo& info) {
   return d;
 }
 
-py::dict obs_dict(const AgentMap<Observation>& obs) {
+// The entries of `m` for `ids` (the env's controlled agents), converted by `convert`.
+template <typename T, typename Convert>
+py::dict dict_of(const AgentMap<T>& m, const std::vector<AgentId>& ids, Convert convert) {
   py::dict d;
-  for (const auto& [id, o] : obs) d[name_of(id)] = to_array(o);
+  for (AgentId id : ids)
+    if (auto it = m.find(id); it != m.end()) d[name_of(id)] = convert(it->second);
   return d;
+}
+
+py::dict obs_dict(const AgentMap<Observation>& m, const std::vector<AgentId>& ids) {
+  return dict_of(m, ids, [](const Observation& o) { return to_array(o); });
 }
 
 template <typename T>
-py::dict value_dict(const AgentMap<T>& m) {
-  py::dict d;
-  for (const auto& [id, v] : m) d[name_of(id)] = v;
-  return d;
+py::dict value_dict(const AgentMap<T>& m, const std::vector<AgentId>& ids) {
+  return dict_of(m, ids, [](const T& v) { return py::cast(v); });
 }
 
-py::dict infos_dict(const AgentMap<AgentInfo>& m) {
-  py::dict d;
-  for (const auto& [id, info] : m) d[name_of(id)] = info_dict(info);
-  return d;
+py::dict infos_dict(const AgentMap<AgentInfo>& m, const std::vector<AgentId>& ids) {
+  return dict_of(m, ids, [](const AgentInfo& info) { return info_dict(info); });
 }
 
 ControlSpec control_spec(const std::string& mode, const std::vector<py::object>& names) {
@@ -228,23 +231,26 @@ PYBIND11_MODULE(_core, m) {
              ResetOptions options;
              options.initial_position_noise_m = initial_position_noise_m;
              const ResetResult r = e.reset(seed, options);
-             return py::make_tuple(obs_dict(r.observations), infos_dict(r.infos));
+             const auto& ids = e.possible_agents();
+             return py::make_tuple(obs_dict(r.observations, ids), infos_dict(r.infos, ids));
            },
            py::arg("seed") = py::none(), py::arg("initial_position_noise_m") = 0.0)
       .def("step",
            [](DrivenEnv& e, const py::dict& actions) {
              const AgentMap<Action> a = actions_of(e, actions);
-             StepResult r;
+             const StepResult* r = nullptr;
              {
                py::gil_scoped_release release;
-               r = e.step(a);
+               r = &e.step(a);
              }
-             return py::make_tuple(obs_dict(r.observations), value_dict(r.rewards), value_dict(r.terminated),
-                                   value_dict(r.truncated), infos_dict(r.infos));
+             const auto& ids = e.possible_agents();
+             return py::make_tuple(obs_dict(r->observations, ids), value_dict(r->rewards, ids),
+                                   value_dict(r->terminated, ids), value_dict(r->truncated, ids),
+                                   infos_dict(r->infos, ids));
            })
       .def("render", [](DrivenEnv& e) { return image_array(e.render()); })
       .def("metrics_json", [](DrivenEnv& e) { return apps::metrics_json(e.env().metrics(), -1); })
-      .def("returns", [](DrivenEnv& e) { return value_dict(e.runner().returns()); })
+      .def("returns", [](DrivenEnv& e) { return value_dict(e.runner().returns(), e.possible_agents()); })
       .def("state",
            [](const DrivenEnv& e) {
              // Every track now: x, y, cos, sin, speed (scene frame), present flag.
@@ -272,6 +278,10 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("max_agents", &BatchedEnvs::max_agents)
       .def_property_readonly("obs_dim", &BatchedEnvs::obs_dim)
       .def_property_readonly("threads", &BatchedEnvs::threads)
+      .def_property_readonly("observation_low", [](BatchedEnvs& b) { return box_bound(b.env(0).env().observation_space(ego_id(b.env(0))), false); })
+      .def_property_readonly("observation_high", [](BatchedEnvs& b) { return box_bound(b.env(0).env().observation_space(ego_id(b.env(0))), true); })
+      .def_property_readonly("action_low", [](BatchedEnvs& b) { return box_bound(b.env(0).env().action_space(ego_id(b.env(0))), false); })
+      .def_property_readonly("action_high", [](BatchedEnvs& b) { return box_bound(b.env(0).env().action_space(ego_id(b.env(0))), true); })
       .def("reset",
            [](BatchedEnvs& b, const std::vector<std::uint64_t>& seeds) {
              py::gil_scoped_release release;

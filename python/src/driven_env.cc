@@ -75,13 +75,6 @@ std::vector<AgentId> DrivenEnv::agents() const {
   return live;
 }
 
-template <typename T>
-AgentMap<T> DrivenEnv::controlled_only(AgentMap<T>&& all) const {
-  for (auto it = all.begin(); it != all.end();)
-    it = std::binary_search(possible_.begin(), possible_.end(), it->first) ? std::next(it) : all.erase(it);
-  return std::move(all);
-}
-
 ResetResult DrivenEnv::reset(std::optional<std::uint64_t> seed, const ResetOptions& options) {
   std::uint64_t episode_seed = 0;
   if (seed) {
@@ -93,18 +86,14 @@ ResetResult DrivenEnv::reset(std::optional<std::uint64_t> seed, const ResetOptio
   } else {
     episode_seed = (*seeder_)();
   }
-  ResetResult all = runner_->reset(episode_seed, options);
-  return {controlled_only(std::move(all.observations)), controlled_only(std::move(all.infos))};
+  return runner_->reset(episode_seed, options);
 }
 
-StepResult DrivenEnv::step(const AgentMap<Action>& actions) {
+const StepResult& DrivenEnv::step(const AgentMap<Action>& actions) {
   if (!env_->was_reset()) IMAPSIM_FAIL("step() before reset()");
   if (env_->done()) IMAPSIM_FAIL("step() after the episode ended; call reset()");
   runner_->step(actions);
-  StepResult all = runner_->last_step();
-  return {controlled_only(std::move(all.observations)), controlled_only(std::move(all.rewards)),
-          controlled_only(std::move(all.terminated)), controlled_only(std::move(all.truncated)),
-          controlled_only(std::move(all.infos))};
+  return runner_->last_step();
 }
 
 RgbImage DrivenEnv::render() { return env_->render(runner_->overlays()); }

@@ -44,12 +44,14 @@ class DrivenEnv {
   std::vector<AgentId> agents() const;
   int obs_dim() const { return env_->config().observation.size(); }
 
-  // Observations and infos of the controlled agents only (the YAML-driven ones act inside).
+  // The results cover every simulated agent; the caller reads the controlled ones
+  // (possible_agents()), so no per-step copy of the observations is made.
   // Seeding as Gymnasium does: a seed restarts the episode seed sequence; without one the next
   // episode seed is drawn from the sequence (the config's seed starts it on the first reset).
   ResetResult reset(std::optional<std::uint64_t> seed, const ResetOptions& options = {});
   std::uint64_t episode_seed() const { return env_->seed(); }
-  StepResult step(const AgentMap<Action>& actions);
+  // `actions`: one per live controlled agent. The reference stays valid until the next step.
+  const StepResult& step(const AgentMap<Action>& actions);
 
   bool done() const { return env_->done(); }
   Env& env() { return *env_; }
@@ -59,9 +61,6 @@ class DrivenEnv {
   RgbImage render();
 
  private:
-  template <typename T>
-  AgentMap<T> controlled_only(AgentMap<T>&& all) const;
-
   std::unique_ptr<Env> env_;
   std::unique_ptr<EpisodeRunner> runner_;
   std::vector<AgentId> possible_;
