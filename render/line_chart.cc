@@ -2,80 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
-#include <string_view>
 #include <tuple>
 #include <utility>
 
 #include "env/core/error.h"
 #include "render/bitmap_font.h"
+#include "render/chart_drawing.h"
 #include "render/output_path.h"
 #include "render/png_io.h"
 
 namespace imapsim {
 
+using namespace chart_drawing;
+
 namespace {
 
-constexpr Rgb kWhite{255, 255, 255};
-constexpr Rgb kInk{34, 34, 34};          // text, axes, tick marks
-constexpr Rgb kGrid{226, 226, 226};      // light enough that data lines stay the darkest thing
-constexpr Rgb kLegendFrame{170, 170, 170};
-
-// Layout constants in pixels. The font is 5x7, so these are a few glyph heights at most.
-constexpr int kPad = 10;         // outer margin
-constexpr int kTickLen = 5;
-constexpr int kTickGap = 4;      // between a tick mark and its label
-constexpr int kLabelGap = 6;     // between tick labels and the axis label
-constexpr int kTitleScale = 2;
-constexpr int kLegendPad = 6;
+// Line-chart specifics; the shared margins and colours are in chart_drawing.h.
 constexpr int kSwatchLen = 24;
-constexpr int kLegendRowGap = 5;
-constexpr int kLegendGap = 12;   // between the plot and a legend on its right
-constexpr int kMinPlot = 20;     // smallest plot area worth drawing
 constexpr int kMarkerRadius = 3;
-
-struct Canvas {
-  RgbImage& img;
-  void set(int col, int row, Rgb c) {
-    if (col < 0 || row < 0 || col >= img.width || row >= img.height) return;
-    const std::size_t i = (static_cast<std::size_t>(row) * img.width + col) * 3;
-    img.rgb[i] = c.r;
-    img.rgb[i + 1] = c.g;
-    img.rgb[i + 2] = c.b;
-  }
-  void fill(const ChartRect& r, Rgb c) {
-    for (int y = r.top; y <= r.bottom; ++y)
-      for (int x = r.left; x <= r.right; ++x) set(x, y, c);
-  }
-  void frame(const ChartRect& r, Rgb c) {
-    for (int x = r.left; x <= r.right; ++x) set(x, r.top, c), set(x, r.bottom, c);
-    for (int y = r.top; y <= r.bottom; ++y) set(r.left, y, c), set(r.right, y, c);
-  }
-  // Text with its top-left corner at (col, row), each font pixel a scale x scale block.
-  void text(int col, int row, std::string_view s, int scale, Rgb c) {
-    for (std::size_t k = 0; k < s.size(); ++k) {
-      const font::Glyph& g = font::glyph(s[k]);
-      const int gx = col + static_cast<int>(k) * font::kGlyphAdvance * scale;
-      for (int r = 0; r < font::kGlyphHeight; ++r)
-        for (int q = 0; q < font::kGlyphWidth; ++q)
-          if (g.rows[r] & (1u << (font::kGlyphWidth - 1 - q)))
-            for (int dy = 0; dy < scale; ++dy)
-              for (int dx = 0; dx < scale; ++dx) set(gx + q * scale + dx, row + r * scale + dy, c);
-    }
-  }
-  // Text turned 90 degrees counter-clockwise (reads bottom to top), the glyph tops facing
-  // left: its start at the bottom-left corner (col, row).
-  void text_up(int col, int row, std::string_view s, Rgb c) {
-    for (std::size_t k = 0; k < s.size(); ++k) {
-      const font::Glyph& g = font::glyph(s[k]);
-      for (int r = 0; r < font::kGlyphHeight; ++r)
-        for (int q = 0; q < font::kGlyphWidth; ++q)
-          if (g.rows[r] & (1u << (font::kGlyphWidth - 1 - q)))
-            set(col + r, row - (static_cast<int>(k) * font::kGlyphAdvance + q), c);
-    }
-  }
-};
 
 std::string chart_name(const LineChart& chart) {
   return chart.title.empty() ? std::string("line chart") : "line chart '" + chart.title + "'";
@@ -83,62 +28,6 @@ std::string chart_name(const LineChart& chart) {
 
 std::string series_name(const ChartSeries& s, std::size_t i) {
   return "series " + std::to_string(i) + " ('" + s.label + "')";
-}
-
-struct Ticks {
-  std::vector<double> values;
-  int decimals = 0;  // enough to tell neighbouring ticks apart without float noise
-};
-
-Ticks nice_ticks(double lo, double hi) {
-  IMAPSIM_CHECK(std::isfinite(lo) && std::isfinite(hi) && lo < hi, "tick range [", lo, ", ", hi, "]");
-  const double span = hi - lo;
-  // Mantissas in order of preference. Together their neighbours are at most 1.5x apart, so some
-  // step lies in (span/6, span/4] and gives 4 to 6 ticks; the first tier is tried first because
-  // 1-2-5 steps read best.
-  static const std::vector<std::vector<double>> kTiers = {{1, 2, 5}, {2.5}, {4}, {1.5, 3, 6, 8}};
-  const int k0 = static_cast<int>(std::floor(std::log10(span))) - 2;
-  for (const auto& tier : kTiers) {
-    double best_step = 0;
-    int best_k = 0, best_count = 0;
-    double best_m = 0;
-    for (int k = k0; k <= k0 + 3; ++k)
-      for (double m : tier) {
-        const double step = k >= 0 ? m * std::pow(10.0, k) : m / std::pow(10.0, -k);
-        // The small slack keeps ticks that sit exactly on lo or hi from being lost to rounding.
-        const double first = std::ceil(lo / step - 1e-9), last = std::floor(hi / step + 1e-9);
-        const int count = static_cast<int>(last - first) + 1;
-        if (count < 4 || count > 6) continue;
-        if (best_count == 0 || std::abs(count - 5) < std::abs(best_count - 5)) {
-          best_step = step, best_k = k, best_count = count, best_m = m;
-        }
-      }
-    if (best_count == 0) continue;
-    Ticks t;
-    const double first = std::ceil(lo / best_step - 1e-9);
-    for (int i = 0; i < best_count; ++i) {
-      const double n = first + i;
-      // n * m * 10^k with the division for negative k: 3 * 1 / 10 is exactly 0.3 when
-      // printed, 3 * 0.1 is 0.30000000000000004.
-      double v = best_k >= 0 ? n * best_m * std::pow(10.0, best_k) : n * best_m / std::pow(10.0, -best_k);
-      if (std::abs(v) < best_step * 1e-6) v = 0;  // no "-0"
-      t.values.push_back(v);
-    }
-    const bool fractional_m = best_m != std::floor(best_m);
-    t.decimals = std::max(0, (fractional_m ? 1 : 0) - best_k);
-    return t;
-  }
-  IMAPSIM_CHECK(false, "no 4-6 ticks for [", lo, ", ", hi, "]");  // unreachable, see above
-  return {};
-}
-
-std::string tick_label(double v, int decimals) {
-  char buf[64];
-  if (std::abs(v) >= 1e7 || decimals > 6)
-    std::snprintf(buf, sizeof buf, "%.3g", v);
-  else
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
 }
 
 bool finite_point(const ChartSeries& s, std::size_t i) {
@@ -199,26 +88,18 @@ Placed place(const LineChart& chart) {
   L.x_ticks = p.xt.values;
   L.y_ticks = p.yt.values;
 
-  int y_tick_w = 0;
-  for (double v : p.yt.values) y_tick_w = std::max(y_tick_w, font::text_width(tick_label(v, p.yt.decimals)));
-  const int title_h = chart.title.empty() ? 0 : font::kGlyphHeight * kTitleScale + 10;
-  const int y_label_w = chart.y_label.empty() ? 0 : font::kGlyphHeight + kLabelGap;
   const int x_label_h = chart.x_label.empty() ? 0 : font::kGlyphHeight + kLabelGap;
+  std::vector<std::string> labels;
+  for (const ChartSeries& s : chart.series) labels.push_back(s.label);
+  const int legend_w = legend_width(labels, kSwatchLen);
+  const int legend_h = legend_height(labels.size());
 
-  int label_w = 0;
-  for (const ChartSeries& s : chart.series) label_w = std::max(label_w, font::text_width(s.label));
-  const int n = static_cast<int>(chart.series.size());
-  const int legend_w = kLegendPad + kSwatchLen + kLegendPad + label_w + kLegendPad;
-  const int legend_h = 2 * kLegendPad + n * font::kGlyphHeight + (n - 1) * kLegendRowGap;
-
-  L.plot.left = kPad + y_label_w + y_tick_w + kTickGap + kTickLen + 1;  // +1: the axis line
-  L.plot.top = kPad + title_h;
+  L.plot.left = plot_left(p.yt, chart.y_label);
+  L.plot.top = kPad + title_height(chart.title);
   int bottom_margin = kPad + x_label_h + font::kGlyphHeight + kTickGap + kTickLen + 1;
   L.plot.bottom = chart.height - 1 - bottom_margin;
-  // The legend goes right of the plot, where it cannot hide data, unless that would take more
-  // than about a third of the width or it is taller than the plot; then below the x label.
-  const bool right = legend_w + kLegendGap <= 0.35 * chart.width && legend_h <= L.plot.bottom - L.plot.top + 1;
-  if (right) {
+  // A legend that does not fit right of the plot goes below the x label.
+  if (legend_fits_right(legend_w, legend_h, chart.width, L.plot.bottom - L.plot.top + 1)) {
     L.legend = {chart.width - kPad - legend_w, L.plot.top, chart.width - kPad - 1, L.plot.top + legend_h - 1};
     L.plot.right = L.legend.left - kLegendGap;
   } else {
@@ -231,13 +112,7 @@ Placed place(const LineChart& chart) {
     IMAPSIM_FAIL(name, ": size ", chart.width, "x", chart.height, " leaves a plot area of ",
                  L.plot.right - L.plot.left + 1, "x", L.plot.bottom - L.plot.top + 1,
                  " pixels after title, labels and legend; make the chart larger or the labels shorter");
-  for (int i = 0; i < n; ++i) {
-    const int row = L.legend.top + kLegendPad + i * (font::kGlyphHeight + kLegendRowGap);
-    const int sx = L.legend.left + kLegendPad;
-    L.legend_swatches.push_back({sx, row, sx + kSwatchLen - 1, row + font::kGlyphHeight - 1});
-    const int tx = sx + kSwatchLen + kLegendPad;
-    L.legend_labels.push_back({tx, row, tx + font::text_width(chart.series[i].label) - 1, row + font::kGlyphHeight - 1});
-  }
+  place_legend_rows(L.legend, labels, kSwatchLen, L.legend_swatches, L.legend_labels);
   return p;
 }
 
@@ -304,8 +179,6 @@ void draw_marker(Canvas& cv, const ChartRect& clip_rect, Pt p, Rgb c) {
         cv.set(cx + dx, cy + dy, c);
 }
 
-int clamp_left(int left, int w, int image_w) { return std::clamp(left, 0, std::max(0, image_w - w)); }
-
 }  // namespace
 
 Rgb chart_colour(std::size_t index) {
@@ -322,8 +195,7 @@ LineChartLayout layout_line_chart(const LineChart& chart) { return place(chart).
 RgbImage draw_line_chart(const LineChart& chart) {
   const Placed p = place(chart);
   const LineChartLayout& L = p.layout;
-  RgbImage img{chart.width, chart.height,
-               std::vector<std::uint8_t>(static_cast<std::size_t>(chart.width) * chart.height * 3, 255)};
+  RgbImage img = blank_image(chart.width, chart.height);
   Canvas cv{img};
   const ChartRect& P = L.plot;
 
@@ -332,8 +204,7 @@ RgbImage draw_line_chart(const LineChart& chart) {
   for (double v : L.x_ticks) x_cols.push_back(static_cast<int>(std::lround(to_pixel(L, v, L.y_lo).col)));
   for (double v : L.y_ticks) y_rows.push_back(static_cast<int>(std::lround(to_pixel(L, L.x_lo, v).row)));
   for (int c : x_cols) cv.fill({c, P.top, c, P.bottom}, kGrid);
-  for (int r : y_rows) cv.fill({P.left, r, P.right, r}, kGrid);
-  cv.frame({P.left - 1, P.top - 1, P.right + 1, P.bottom + 1}, kInk);
+  draw_grid_rows_and_frame(cv, P, y_rows);
 
   // Tick marks and labels. An x label that would touch the previous one is left out (its tick
   // stays): at small widths every other label is still readable, all of them overlapping are not.
@@ -348,12 +219,7 @@ RgbImage draw_line_chart(const LineChart& chart) {
     cv.text(left, P.bottom + 2 + kTickLen + kTickGap, s, 1, kInk);
     prev_right = left + w - 1;
   }
-  for (std::size_t i = 0; i < y_rows.size(); ++i) {
-    const int r = y_rows[i];
-    cv.fill({P.left - 1 - kTickLen, r, P.left - 2, r}, kInk);
-    const std::string s = tick_label(L.y_ticks[i], p.yt.decimals);
-    cv.text(P.left - 1 - kTickLen - kTickGap - font::text_width(s), r - font::kGlyphHeight / 2, s, 1, kInk);
-  }
+  draw_y_tick_labels(cv, P, y_rows, p.yt);
 
   // Data: lines first, then markers on top, series in order (later series drawn over earlier).
   for (const ChartSeries& s : chart.series) {
@@ -365,25 +231,17 @@ RgbImage draw_line_chart(const LineChart& chart) {
   }
 
   // Title (2x) centred over the plot, axis labels centred on their axes.
+  draw_title(cv, P, chart.title);
   const int mid_col = (P.left + P.right) / 2;
-  if (!chart.title.empty()) {
-    const int w = font::text_width(chart.title) * kTitleScale;
-    cv.text(clamp_left(mid_col - w / 2, w, chart.width), kPad, chart.title, kTitleScale, kInk);
-  }
   if (!chart.x_label.empty()) {
     const int w = font::text_width(chart.x_label);
     cv.text(clamp_left(mid_col - w / 2, w, chart.width),
             P.bottom + 2 + kTickLen + kTickGap + font::kGlyphHeight + kLabelGap, chart.x_label, 1, kInk);
   }
-  if (!chart.y_label.empty()) {
-    const int h = font::text_width(chart.y_label);
-    const int bottom = std::min(chart.height - 1, (P.top + P.bottom) / 2 + h / 2);
-    cv.text_up(kPad, bottom, chart.y_label, kInk);
-  }
+  draw_y_label(cv, P, chart.y_label);
 
   // Legend: a framed box, per series a short line with a marker in its colour, then the label.
-  cv.fill(L.legend, kWhite);
-  cv.frame(L.legend, kLegendFrame);
+  draw_legend_box(cv, L.legend);
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const ChartRect& sw = L.legend_swatches[i];
     const double mid = (sw.top + sw.bottom) / 2.0;

@@ -17,3 +17,6 @@ imapsim_test(render_womd_test
 imapsim_test(render_chart_test
   SOURCES line_chart_test.cc
   DEPS imapsim_render)
+imapsim_test(render_bar_chart_test
+  SOURCES bar_chart_test.cc
+  DEPS imapsim_render)
