@@ -9,7 +9,7 @@ imapsim_library(imapsim_app_support
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 add_executable(imapsim main.cc cmd_run.cc cmd_validate.cc cmd_render.cc cmd_train.cc cmd_eval.cc
-  cmd_eval_closed_loop.cc cmd_eval_planning.cc cmd_bench.cc)
+  cmd_eval_closed_loop.cc cmd_eval_planning.cc cmd_eval_sim_agents.cc cmd_bench.cc)
 target_include_directories(imapsim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11::CLI11)
 # imapsim render: the OSMesa renderer and the scene loader.
@@ -17,6 +17,6 @@ target_link_libraries(imapsim PRIVATE imapsim_render imapsim_io)
 # train / eval / bench: the IMAP and SAMPP trainers (LibTorch), the evaluations, the ego planners
 # as controllers (ilf_mpc, ibr_mpc, mpc).
 target_link_libraries(imapsim PRIVATE imapsim_imap imapsim_sampp imapsim_planners imapsim_prediction_eval
-  imapsim_closed_loop_eval imapsim_planning_eval nlohmann_json::nlohmann_json)
+  imapsim_closed_loop_eval imapsim_planning_eval imapsim_sim_agents_eval nlohmann_json::nlohmann_json)
 imapsim_target_defaults(imapsim)
 imapsim_torch_pch(imapsim)

@@ -158,11 +158,13 @@ Handler register_eval(CLI::App& sub) {
   pred->add_option("--max-files", o->max_files, "Read at most this many scenes (0: all)");
   Handler planning = add_eval_planning(sub);
   Handler closed_loop = add_eval_closed_loop(sub);
-  return [o, pred, planning, closed_loop]() -> int {
+  Handler sim_agents = add_eval_sim_agents(sub);
+  Handler merge = add_eval_merge(sub);
+  return [o, pred, planning, closed_loop, sim_agents, merge]() -> int {
     if (pred->parsed()) return run_prediction(*o);
-    if (const int rc = planning(); rc >= 0) return rc;
-    if (const int rc = closed_loop(); rc >= 0) return rc;
-    IMAPSIM_FAIL("eval: name a subcommand (prediction, planning, closed-loop)");
+    for (const Handler* h : {&planning, &closed_loop, &sim_agents, &merge})
+      if (const int rc = (*h)(); rc >= 0) return rc;
+    IMAPSIM_FAIL("eval: name a subcommand (prediction, planning, closed-loop, sim-agents, merge)");
   };
 }
 

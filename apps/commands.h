@@ -19,6 +19,9 @@ Handler register_eval(CLI::App& sub);
 Handler add_eval_planning(CLI::App& eval);
 // `eval closed-loop` (cmd_eval_closed_loop.cc): returns -1 unless it ran.
 Handler add_eval_closed_loop(CLI::App& eval);
+// `eval sim-agents` and `eval merge` (cmd_eval_sim_agents.cc): return -1 unless they ran.
+Handler add_eval_sim_agents(CLI::App& eval);
+Handler add_eval_merge(CLI::App& eval);
 Handler register_bench(CLI::App& sub);
 
 }  // namespace imapsim::apps

@@ -14,3 +14,10 @@ imapsim_library(imapsim_planning_eval
 imapsim_library(imapsim_closed_loop_eval
   SOURCES closed_loop_eval.cc
   PUBLIC_DEPS imapsim_app_support nlohmann_json::nlohmann_json)
+
+# The Waymo Sim Agents realism table of `imapsim eval sim-agents` (features, estimators, rollouts,
+# shards, chart). No LibTorch: the learned controllers come in through the registry.
+imapsim_library(imapsim_sim_agents_eval
+  SOURCES sim_agents_features.cc sim_agents_score.cc sim_agents_eval.cc sim_agents_chart.cc
+  PUBLIC_DEPS imapsim_episode imapsim_render nlohmann_json::nlohmann_json
+  PRIVATE_DEPS imapsim_collision)

@@ -14,3 +14,8 @@ imapsim_test(prediction_eval_test
 imapsim_test(closed_loop_eval_test
   SOURCES closed_loop_eval_test.cc
   DEPS imapsim_closed_loop_eval)
+
+# The Waymo Sim Agents metric (apps/eval/sim_agents_*): features, estimators, shards, real scenes.
+imapsim_test(sim_agents_test
+  SOURCES sim_agents_test.cc
+  DEPS imapsim_sim_agents_eval imapsim_io)

@@ -103,7 +103,7 @@ TEST(Cli, ConfigErrorsAreClearMessagesNotCrashes) {
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"run", "validate", "render", "train", "eval prediction"}) {
+  for (const char* sub : {"run", "validate", "render", "train", "eval prediction", "eval sim-agents", "eval merge"}) {
     const CliResult r = imapsim(std::string(sub) + " --help");
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << sub << ": " << r.output;
@@ -170,6 +170,44 @@ TEST(Cli, EvalClosedLoopComparesControllersOnTheEmbeddedScene) {
   const CliResult no_model = imapsim("eval closed-loop --data scenarios/womd --steps 5");
   EXPECT_EQ(no_model.code, 1);
   EXPECT_NE(no_model.output.find("--model"), std::string::npos) << no_model.output;
+}
+
+TEST(Cli, EvalSimAgentsShardsMergeIntoTheWholeTable) {
+  // The embedded scenes, with a sampled IMAP row: two shards merged print the unsharded table.
+  const fs::path dir = testing::temp_dir();
+  const std::string common = "eval sim-agents --data scenarios/womd --controllers log_replay,idm,imap_sample "
+                             "--rollouts 4 --threads 2";
+  const CliResult whole = imapsim(common + " --json '" + (dir / "whole.json").string() + "' --png '" +
+                                  (dir / "whole.png").string() + "'");
+  ASSERT_EQ(whole.code, 0) << whole.output;
+  EXPECT_NE(whole.output.find("imap_sample (imap_map)"), std::string::npos) << whole.output;
+  EXPECT_NE(whole.output.find("skipped 1: the log has 11 steps"), std::string::npos) << whole.output;
+  EXPECT_TRUE(fs::exists(dir / "whole.png"));
+  for (int i = 0; i < 2; ++i) {
+    const CliResult part = imapsim(common + " --shard " + std::to_string(i) + "/2 --json '" +
+                                   (dir / ("part" + std::to_string(i) + ".json")).string() + "'");
+    ASSERT_EQ(part.code, 0) << part.output;
+  }
+  const CliResult merged = imapsim("eval merge '" + (dir / "part0.json").string() + "' '" +
+                                   (dir / "part1.json").string() + "' --json '" + (dir / "merged.json").string() + "'");
+  ASSERT_EQ(merged.code, 0) << merged.output;
+  const auto a = nlohmann::json::parse(testing::read_file(dir / "whole.json"));
+  const auto b = nlohmann::json::parse(testing::read_file(dir / "merged.json"));
+  EXPECT_EQ(a["table"].dump(), b["table"].dump());
+  const auto& rows = a["table"]["rows"];
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_GT(rows[0]["metametric"]["mean"].get<double>(), rows[1]["metametric"]["mean"].get<double>());  // the log beats IDM
+  EXPECT_EQ(a["rows"][2]["rollouts_run"].get<int>(), 4 * 2);  // sampled: 4 rollouts on each of the 2 scored scenes
+  // Bad input: a shard that is not one, a file that is not a report, an existing output.
+  const CliResult bad_shard = imapsim(common + " --shard 2/2");
+  EXPECT_EQ(bad_shard.code, 1);
+  EXPECT_NE(bad_shard.output.find("--shard"), std::string::npos) << bad_shard.output;
+  testing::write_file(dir / "other.json", "{\"rows\": []}");
+  const CliResult not_report = imapsim("eval merge '" + (dir / "other.json").string() + "'");
+  EXPECT_EQ(not_report.code, 1);
+  EXPECT_NE(not_report.output.find("not a sim-agents report"), std::string::npos) << not_report.output;
+  const CliResult exists = imapsim(common + " --json '" + (dir / "whole.json").string() + "'");
+  EXPECT_EQ(exists.code, 1);
 }
 
 TEST(Cli, EvalPredictionRejectsUnknownRowsAndBadOverrides) {
