@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "apps/commands.h"
+#include "apps/distributed_options.h"
 #include "apps/eval/sim_agents_chart.h"
 #include "apps/eval/sim_agents_eval.h"
 #include "env/core/error.h"
@@ -31,6 +32,7 @@ struct SimAgentsOptions {
   sa::SimAgentsConfig config;
   int max_files = 0;
   TableOutputs out;
+  DistributedOptions dist;
 };
 
 struct MergeOptions {
@@ -108,11 +110,24 @@ Handler add_eval_sim_agents(CLI::App& eval) {
   cmd->add_option("--shard", o->shard, "Run slice I of N of the scenes (sorted by name), e.g. 0/4; join with eval merge");
   cmd->add_option("--max-files", o->max_files, "Read at most this many scenes (0: all)");
   add_table_options(cmd, o->out);
+  add_distributed_options(cmd, o->dist);
   return [o, cmd]() -> int {
     if (!cmd->parsed()) return -1;
     std::tie(o->config.shard_index, o->config.shard_count) = parse_shard(o->shard);
     o->config.controllers = sa::parse_controllers(o->controllers, o->model);
-    prepare_outputs(o->out);
+    // Several ranks: rank R runs shard R of the world size and sends its report to rank 0,
+    // which merges them into the table one process would print.
+    const imap::DistributedConfig dist = o->dist.config();
+    std::unique_ptr<imap::ProcessGroup> group;
+    if (dist.enabled()) {
+      if (o->config.shard_count != 1) IMAPSIM_FAIL("--shard and --world-size both split the scenes; give one");
+      nlohmann::json fingerprint = {{"data", o->data}, {"controllers", o->controllers}, {"model", o->model},
+                                    {"rollouts", o->config.rollouts}, {"steps", o->config.steps},
+                                    {"start_step", o->config.start_step}, {"max_files", o->max_files}};
+      group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+      o->config.shard_index = dist.rank, o->config.shard_count = dist.world_size;
+    }
+    if (!group || group->rank() == 0) prepare_outputs(o->out);
     // Parallelism is over scenes; each controller's tensor work stays on its own thread.
     torch::set_num_threads(1);
     LoadOptions load;
@@ -120,7 +135,19 @@ Handler add_eval_sim_agents(CLI::App& eval) {
     std::cerr << "reading " << o->data << "\n";
     const auto scenes = load_scenarios(o->data, load);
     const auto report = sa::run_sim_agents(scenes, o->config);
-    write_outputs(report, o->out);
+    if (!group) {
+      write_outputs(report, o->out);
+      return 0;
+    }
+    const auto parts = group->gather_at_root("sim-agents", sa::report_json(report).dump());
+    if (group->rank() != 0) {
+      std::cerr << "rank " << group->rank() << ": " << report.notes.size() << " scenes sent to rank 0\n";
+      return 0;
+    }
+    std::vector<sa::SimAgentsReport> reports;
+    for (std::size_t r = 0; r < parts.size(); ++r)
+      reports.push_back(sa::report_from_json(nlohmann::json::parse(parts[r]), "rank " + std::to_string(r)));
+    write_outputs(sa::merge_reports(reports), o->out);
     return 0;
   };
 }

@@ -8,10 +8,12 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 
+#include "agents/imap/distributed.h"
 #include "agents/imap/scenario_dir.h"
 #include "agents/imap/trainer.h"
 #include "agents/sampp/sampp_trainer.h"
 #include "apps/commands.h"
+#include "apps/distributed_options.h"
 #include "env/core/error.h"
 
 namespace imapsim::apps {
@@ -39,6 +41,8 @@ struct TrainOptions {
   std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
   std::optional<std::string> select_on, map_selection;
   std::optional<int> t0_max;
+  DistributedOptions dist;  // data parallelism
+  int grad_shards = 1;
 };
 
 // The recipe of each architecture (issue 11). "paper": the paper's letter, as the first shipped
@@ -94,6 +98,10 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--map-selection", o->map_selection, "Map segments near the centre or near every agent (local: agents)")
       ->check(CLI::IsMember({"centre", "agents"}));
   sub.add_option("--t0-max", o->t0_max, "Last training start step (-1: up to the end of each scene; local: -1, paper: 60)");
+  add_distributed_options(&sub, o->dist);
+  sub.add_option("--grad-shards", o->grad_shards,
+                 "One process computing each step's gradient as N ranks would (a check of data-parallel runs)")
+      ->check(CLI::PositiveNumber);
   return [o]() -> int {
     const bool is_sampp = o->model != "imap";
     bool nlls = false;
@@ -135,7 +143,24 @@ Handler register_train(CLI::App& sub) {
                              {"select_on", c.select_on_moving ? "fde_moving" : "fde"},
                              {"map_selection", std::string(imap::to_string(c.window.map_selection))},
                              {"t0_max", o->t0_max.value_or(r.t0_max)}};
+    const imap::DistributedConfig dist = o->dist.config();
+    if (dist.enabled() && o->grad_shards != 1) IMAPSIM_FAIL("--grad-shards is for one process; with --world-size the ranks are the shards");
+    c.grad_shards = o->grad_shards;
+    if (dist.enabled()) record["world_size"] = dist.world_size;
+    if (o->grad_shards > 1) record["grad_shards"] = o->grad_shards;
     c.record_json = record.dump();
+    // Joined before the data is read, so that a wrong setting fails at once; the settings
+    // (everything but the rank) must agree between ranks.
+    std::unique_ptr<imap::ProcessGroup> group;
+    if (dist.enabled()) {
+      nlohmann::json fingerprint = record;
+      fingerprint["seed"] = o->seed, fingerprint["steps_per_epoch"] = o->steps_per_epoch, fingerprint["resume"] = o->resume;
+      fingerprint["max_agents"] = o->max_agents, fingerprint["max_polylines"] = o->max_polylines;
+      fingerprint["max_files"] = o->max_files, fingerprint["val_stride"] = o->val_stride;
+      group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+      c.group = group.get();
+      if (dist.rank != 0) c.progress = false;
+    }
     std::vector<Scenario> train_scenes;
     for (const auto& dir : o->data) {
       std::cerr << "reading " << dir << "\n";
@@ -160,7 +185,7 @@ Handler register_train(CLI::App& sub) {
       auto result = sampp::train_sampp(sc, train, val, &std::cout);
       epochs = std::move(result.epochs), best_epoch = result.best_epoch;
     }
-    if (best_epoch > 0) {
+    if (best_epoch > 0 && (!group || group->rank() == 0)) {
       const auto& b = epochs.at(best_epoch - 1 - (epochs.front().epoch - 1));
       std::cout << "best epoch " << b.epoch << ": val ADE " << b.val.ade_m << " m, FDE " << b.val.fde_m
                 << " m -> " << c.out.string() << "\n";

@@ -7,7 +7,7 @@ PACKAGES=(
   cmake g++ make pkg-config git
   libeigen3-dev libfcl-dev libccd-dev libbox2d-dev
   libosmesa6-dev libglu1-mesa-dev
-  libtorch-dev libopenblas-dev libopenblas0-pthread
+  libtorch-dev libgloo-dev libopenblas-dev libopenblas0-pthread
   libavcodec-dev libavformat-dev libavutil-dev libswscale-dev ffmpeg
   libpng-dev zlib1g-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev

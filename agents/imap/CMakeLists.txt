@@ -10,7 +10,7 @@ endforeach()
 
 imapsim_library(imapsim_imap
   SOURCES torch_unicycle.cc imap_model.cc fast_step.cc fast_step_local.cc rollout.cc featurize.cc dataset.cc nlls.cc trainer.cc
-          model_io.cc model_file.cc scenario_dir.cc
+          model_io.cc model_file.cc scenario_dir.cc distributed.cc
   PUBLIC_DEPS imapsim_env_core ${TORCH_LIBRARIES}
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_options(imapsim_imap PUBLIC ${TORCH_CXX_FLAGS})
@@ -27,6 +27,12 @@ set_source_files_properties(fast_step.cc PROPERTIES COMPILE_OPTIONS "${OpenMP_CX
 target_link_libraries(imapsim_imap PRIVATE ${BLAS_LIBRARIES} ${OpenMP_CXX_LIBRARIES})
 
 target_link_libraries(imapsim_imap PRIVATE imapsim_io)
+
+# Data-parallel training and sharded evaluation (distributed.cc) use LibTorch's c10d with its
+# Gloo backend; ProcessGroupGloo.hpp needs Gloo's headers (libgloo-dev) and USE_C10D_GLOO.
+find_package(Gloo REQUIRED)
+set_source_files_properties(distributed.cc PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
+target_link_libraries(imapsim_imap PRIVATE gloo)
 
 # The `imap` controller (imap_controller.cc): the policy in closed loop in the Env, registered with
 # the controller registry. Part of this library so that everything linking the policy (the app,

@@ -1,5 +1,7 @@
 #include "agents/imap/trainer.h"
 
+#include "agents/imap/distributed.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -130,6 +132,27 @@ std::mt19937_64 derived_rng(std::uint64_t seed, std::uint64_t a, std::uint64_t b
   std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
                     static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b)};
   return std::mt19937_64(seq);
+}
+
+// Sums every parameter's gradient and the step's loss over the ranks (one flat buffer: one
+// collective per step), then divides by nothing more: each rank's loss was already divided by
+// the number of non-empty slices, so the sum is the mean DDP takes.
+void allreduce_gradients(ProcessGroup& group, torch::nn::Module& net, double& loss, long step) {
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> parts;
+  auto params = net.parameters();
+  for (auto& p : params) parts.push_back(p.grad().defined() ? p.grad().reshape({-1}) : torch::zeros({p.numel()}, p.options()));
+  parts.push_back(torch::full({1}, loss, torch::kFloat64).to(params.front().scalar_type()));
+  torch::Tensor flat = torch::cat(parts);
+  group.allreduce_sum(flat, "the gradient all-reduce of step " + std::to_string(step + 1));
+  std::int64_t at = 0;
+  for (auto& p : params) {
+    auto piece = flat.narrow(0, at, p.numel()).view_as(p);
+    if (p.grad().defined()) p.mutable_grad().copy_(piece);
+    else p.mutable_grad() = piece.clone();
+    at += p.numel();
+  }
+  loss = flat[at].item<double>();
 }
 
 std::string format_duration(double s) {
@@ -406,6 +429,15 @@ TrainHistory run_training(const TrainConfig& c, const TrainHooks& hooks, const W
   }
 
   const AugmentConfig& aug = c.augment;
+  const int shards = c.group ? c.group->world_size() : c.grad_shards;
+  if (shards < 1) IMAPSIM_FAIL("train: --grad-shards ", shards, " must be >= 1");
+  const bool root = !c.group || c.group->rank() == 0;
+  // Slice 0 draws the augmentation stream of the whole batch in one-process training, so that
+  // shards = 1 is the training as it always was; slice k > 0 has its own.
+  auto shard_rng = [&](int epoch, long bi, int k) {
+    const std::uint64_t seed = k == 0 ? c.seed : c.seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(k);
+    return derived_rng(seed, static_cast<std::uint64_t>(epoch), static_cast<std::uint64_t>(bi) + 1);
+  };
   const auto t_start = std::chrono::steady_clock::now();
   for (int epoch = first_epoch; epoch <= c.epochs; ++epoch) {
     const auto t_epoch = std::chrono::steady_clock::now();
@@ -416,29 +448,65 @@ TrainHistory run_training(const TrainConfig& c, const TrainHooks& hooks, const W
     net.train();
     double loss_sum = 0.0;
     double lr = c.lr;
+    long windows = 0;
     for (long bi = 0; bi < per_epoch; ++bi) {
       const std::size_t from = static_cast<std::size_t>(bi) * c.batch_size;
       const std::size_t to = std::min(order.size(), from + c.batch_size);
-      std::span<const std::size_t> idx(order.data() + from, to - from);
-      auto aug_rng = derived_rng(c.seed, static_cast<std::uint64_t>(epoch), static_cast<std::uint64_t>(bi) + 1);
-      const SceneTensors batch = train.batch(idx, &aug_rng, aug);
       lr = lr_at(c, step, total);
       for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
       opt.zero_grad();
-      const torch::Tensor loss = hooks.loss(batch);
-      loss.backward();
+      // The slices of this step's batch (one, unless data-parallel); each non-empty one adds
+      // its loss / (number of non-empty slices), so the gradient is the mean of theirs.
+      const std::size_t n = to - from;
+      auto slice = [&](int k) {
+        const std::size_t a = from + n * k / shards, b = from + n * (k + 1) / shards;
+        return std::span<const std::size_t>(order.data() + a, b - a);
+      };
+      int nonempty = 0;
+      for (int k = 0; k < shards; ++k) nonempty += slice(k).empty() ? 0 : 1;
+      double step_loss = 0.0;
+      for (int k = 0; k < shards; ++k) {
+        if (c.group && k != c.group->rank()) continue;
+        const auto idx = slice(k);
+        if (idx.empty()) continue;
+        auto aug_rng = shard_rng(epoch, bi, k);
+        const SceneTensors batch = train.batch(idx, &aug_rng, aug);
+        torch::Tensor loss = hooks.loss(batch);
+        if (nonempty > 1) loss = loss / static_cast<double>(nonempty);
+        loss.backward();
+        step_loss += loss.item<double>();
+      }
+      if (c.group) {
+        allreduce_gradients(*c.group, net, step_loss, step);
+      } else if (shards > 1) {
+        // As the ranks do: every parameter gets a gradient, zero where no slice reached it, so
+        // that clipping sees the same list of gradients (its norm is summed in list order).
+        torch::NoGradGuard no_grad;
+        for (auto& p : net.parameters())
+          if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+      }
       torch::nn::utils::clip_grad_norm_(net.parameters(), c.clip_norm);
       opt.step();
       ++step;
-      loss_sum += loss.item<double>();
-      if (c.progress)
+      windows += static_cast<long>(n);
+      loss_sum += step_loss;
+      if (c.progress && root)
         draw_progress(epoch, c.epochs, bi + 1, per_epoch, loss_sum / (bi + 1),
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count());
     }
-    if (c.progress) std::cerr << "\n";
+    const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count();
+    if (c.progress && root) std::cerr << "\n";
     net.eval();
     EpochRecord rec;
     rec.epoch = epoch, rec.step = step, rec.lr = lr, rec.train_loss = loss_sum / std::max<long>(1, per_epoch);
+    rec.windows_per_s = train_s > 0 ? windows / train_s : 0.0;
+    // Only rank 0 validates and writes; the others go on to the next epoch and wait for it at
+    // the first all-reduce.
+    if (!root) {
+      result.epochs.push_back(rec);
+      if (c.stop_after_epoch > 0 && epoch >= c.stop_after_epoch) break;
+      continue;
+    }
     rec.val = hooks.evaluate(val, c.batch_size);
     rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_epoch).count();
     result.epochs.push_back(rec);
@@ -485,6 +553,8 @@ TrainHistory run_training(const TrainConfig& c, const TrainHooks& hooks, const W
       if (rec.val.map_uniform_entropy > 0)
         *log << " | map attention entropy " << rec.val.map_entropy << " (uniform " << rec.val.map_uniform_entropy
              << ") top " << rec.val.map_top_weight << " within 2 m " << rec.val.map_top_within_2m;
+      *log << " | " << std::setprecision(4) << rec.windows_per_s << " windows/s";
+      if (c.group) *log << " (" << c.group->world_size() << " ranks)";
       *log << " " << format_duration(rec.seconds) << (best ? " *best" : "") << " ETA "
            << format_duration(elapsed / done * (c.epochs - epoch)) << std::endl;
     }

@@ -17,6 +17,8 @@
 
 namespace imapsim::imap {
 
+class ProcessGroup;  // agents/imap/distributed.h
+
 struct TrainConfig {
   ImapConfig model;          // variant and sizes of the network
   bool nlls = false;         // map_nlls: NLLS-perturbed windows during training
@@ -47,6 +49,15 @@ struct TrainConfig {
   int stop_after_epoch = 0;  // > 0: return after this epoch (schedule still spans `epochs`)
   bool progress = false;     // draw a progress bar with ETA on stderr
   std::string record_json = "{}";  // extra fields for the model's training record
+  // Data parallelism (issue 17). Each optimiser step's batch (batch_size windows, the global
+  // batch) is split into `grad_shards` contiguous slices of near-equal size, and the step's
+  // gradient is the mean of the slices' loss gradients, the average DDP takes. With `group`
+  // (its world size replaces grad_shards) each rank computes one slice and the gradients are
+  // all-reduced; rank 0 alone validates and writes the model, checkpoint and CSV. One process
+  // with grad_shards = N computes exactly what N ranks compute. Slices after the first draw
+  // their augmentation from their own streams, so N = 1 is the single-process training as it was.
+  int grad_shards = 1;
+  ProcessGroup* group = nullptr;
 };
 
 // Prediction quality on windows: ADE/FDE over the rollout horizon.
@@ -71,6 +82,7 @@ struct EpochRecord {
   double train_loss = 0.0;
   double lr = 0.0;
   double seconds = 0.0;
+  double windows_per_s = 0.0;  // training windows per second over all ranks (the validation excluded)
   EvalStats val;
 };
 

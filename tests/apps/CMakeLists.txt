@@ -19,3 +19,12 @@ imapsim_test(closed_loop_eval_test
 imapsim_test(sim_agents_test
   SOURCES sim_agents_test.cc
   DEPS imapsim_sim_agents_eval imapsim_io)
+
+# Several imapsim processes on loopback (agents/imap/distributed.h): training ranks against one
+# process, the sim-agents table over ranks, dead and mismatched ranks.
+imapsim_test(distributed_test
+  SOURCES distributed_test.cc
+  DEPS imapsim_imap)
+add_dependencies(distributed_test imapsim)
+target_compile_definitions(distributed_test PRIVATE IMAPSIM_BINARY="$<TARGET_FILE:imapsim>")
+imapsim_torch_pch(distributed_test)
