@@ -10,6 +10,7 @@
 
 #include "agents/imap/scenario_dir.h"
 #include "apps/commands.h"
+#include "apps/distributed_options.h"
 #include "apps/eval/prediction_eval.h"
 #include "env/core/error.h"
 #include "env/io/scenario_loader.h"
@@ -35,6 +36,7 @@ struct PredictionOptions {
   std::uint64_t seed = 0;
   int threads = 1;
   int max_files = 0;
+  DistributedOptions dist;
 };
 
 // Any spec the loader registry reads: a folder of scenes in any mix of formats (read
@@ -63,7 +65,18 @@ int run_prediction(const PredictionOptions& o) {
     for (const auto& row : eval::table_rows()) known |= row.key == w;
     if (!known) IMAPSIM_FAIL("--rows: unknown row '", w, "'");
   }
-  if (!o.json.empty()) prepare_output_file(o.json, o.force);
+  // Several ranks: rank R predicts the scenes R, R + N, ... of the loaded order and sends its
+  // per-scene sums to rank 0, which puts them back in that order and prints the whole table.
+  const imap::DistributedConfig dist = o.dist.config();
+  std::unique_ptr<imap::ProcessGroup> group;
+  if (dist.enabled()) {
+    nlohmann::json fingerprint = {{"data", o.data}, {"rows", o.rows}, {"models", o.models_dir},
+                                  {"model", o.model_overrides}, {"windows", o.windows}, {"max_agents", o.max_agents},
+                                  {"max_files", o.max_files}};
+    group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+  }
+  const bool root = !group || group->rank() == 0;
+  if (root && !o.json.empty()) prepare_output_file(o.json, o.force);
 
   eval::PredictionEvalConfig config;
   config.window.max_agents = o.max_agents;
@@ -72,7 +85,17 @@ int run_prediction(const PredictionOptions& o) {
   config.bootstrap_resamples = o.bootstrap;
   config.seed = o.seed;
   std::cerr << "reading " << o.data << "\n";
-  const auto scenes = load_eval_scenes(o.data, o.max_files);
+  auto scenes = load_eval_scenes(o.data, o.max_files);
+  std::map<std::string, int> load_order;  // scene name -> position in the loaded order
+  for (std::size_t k = 0; k < scenes.size(); ++k)
+    if (!load_order.emplace(scenes[k].name, static_cast<int>(k)).second && group)
+      IMAPSIM_FAIL(o.data, ": two scenes are named ", scenes[k].name, "; ranks need unique names");
+  if (group) {
+    std::vector<Scenario> mine;
+    for (std::size_t k = 0; k < scenes.size(); ++k)
+      if (static_cast<int>(k % dist.world_size) == dist.rank) mine.push_back(std::move(scenes[k]));
+    scenes = std::move(mine);
+  }
   const auto data = eval::evaluation_windows(scenes, config);
   // Windows whose map is spread over every agent, for the models trained that way (built when
   // the first such row needs them).
@@ -87,7 +110,9 @@ int run_prediction(const PredictionOptions& o) {
     }
     return *agents_map_data;
   };
-  if (data.size() == 0) IMAPSIM_FAIL(o.data, ": no scene has a 1 s history and a 3 s future to evaluate");
+  if (data.size() == 0)
+    IMAPSIM_FAIL(o.data, group ? ": this rank's scenes have" : ": no scene has", " a 1 s history and a 3 s future to evaluate",
+                 group ? " (use fewer ranks)" : "");
 
   eval::PredictionReport report;
   report.data = o.data;
@@ -123,6 +148,16 @@ int run_prediction(const PredictionOptions& o) {
     std::cerr << " " << row.seconds << " s\n";
     report.rows.push_back(std::move(row));
   }
+  if (group) {
+    const auto parts = group->gather_at_root("prediction", eval::shard_json(report, data).dump());
+    if (!root) {
+      std::cerr << "rank " << group->rank() << ": " << report.scenes << " scenes sent to rank 0\n";
+      return 0;
+    }
+    std::vector<nlohmann::json> shards;
+    for (const auto& part : parts) shards.push_back(nlohmann::json::parse(part));
+    report = eval::merge_shards(report, shards, load_order);
+  }
   const eval::SceneBootstrap boot(report.scenes, o.bootstrap, o.seed);
   std::cout << eval::format_report(report, boot);
   if (!o.json.empty()) {
@@ -156,6 +191,7 @@ Handler register_eval(CLI::App& sub) {
   pred->add_option("--seed", o->seed, "Seed of the bootstrap draws");
   pred->add_option("--threads", o->threads, "Torch threads")->check(CLI::PositiveNumber);
   pred->add_option("--max-files", o->max_files, "Read at most this many scenes (0: all)");
+  add_distributed_options(pred, o->dist);
   Handler planning = add_eval_planning(sub);
   Handler closed_loop = add_eval_closed_loop(sub);
   Handler sim_agents = add_eval_sim_agents(sub);

@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "apps/commands.h"
+#include "apps/distributed_options.h"
 #include "apps/eval/planning_eval.h"
 #include "env/core/error.h"
 #include "render/line_chart.h"
@@ -22,6 +23,7 @@ struct PlanningOptions {
   bool force = false;
   int threads = 1;
   std::vector<std::string> sets;  // KEY=VALUE
+  DistributedOptions dist;
 };
 
 // Mean over plans of the gap to the plan's final value, in % of |final|, per iteration: the
@@ -71,9 +73,38 @@ int run_planning(PlanningOptions& o) {
     if (eq == std::string::npos || eq == 0) IMAPSIM_FAIL("--set '", kv, "': expected KEY=VALUE, e.g. samples=32");
     o.config.ego_params[kv.substr(0, eq)] = kv.substr(eq + 1);
   }
-  if (!o.json.empty()) prepare_output_file(o.json, o.force);
-  if (!o.convergence_png.empty()) prepare_output_file(o.convergence_png, o.force);
-  const auto outcomes = eval::run_planning_episodes(o.config, [](const std::string& line) { std::cerr << line << "\n"; });
+  // Several ranks: rank R runs the episodes R, R + N, ... and sends them to rank 0, which prints
+  // the table one process would.
+  const imap::DistributedConfig dist = o.dist.config();
+  std::unique_ptr<imap::ProcessGroup> group;
+  if (dist.enabled()) {
+    nlohmann::json fingerprint = {{"scenarios", o.config.scenarios}, {"planners", o.config.planners},
+                                  {"worlds", o.config.worlds}, {"seeds", o.config.seeds},
+                                  {"first_seed", o.config.first_seed}, {"steps", o.config.steps},
+                                  {"sets", o.sets}, {"world_model", o.config.world_model}};
+    group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+    o.config.shard_index = dist.rank, o.config.shard_count = dist.world_size;
+  }
+  const bool root = !group || group->rank() == 0;
+  if (root && !o.json.empty()) prepare_output_file(o.json, o.force);
+  if (root && !o.convergence_png.empty()) prepare_output_file(o.convergence_png, o.force);
+  auto outcomes = eval::run_planning_episodes(o.config, [](const std::string& line) { std::cerr << line << "\n"; });
+  if (group) {
+    nlohmann::json mine = nlohmann::json::array();
+    for (const auto& e : outcomes) mine.push_back(eval::outcome_json(e));
+    const auto parts = group->gather_at_root("planning", mine.dump());
+    if (!root) {
+      std::cerr << "rank " << group->rank() << ": " << outcomes.size() << " episodes sent to rank 0\n";
+      return 0;
+    }
+    std::vector<std::vector<eval::EpisodeOutcome>> shards;
+    for (std::size_t r = 0; r < parts.size(); ++r) {
+      shards.emplace_back();
+      for (const auto& e : nlohmann::json::parse(parts[r]))
+        shards.back().push_back(eval::outcome_from_json(e, "rank " + std::to_string(r)));
+    }
+    outcomes = eval::merge_outcomes(std::move(shards));
+  }
   const auto rows = eval::summarise(o.config, outcomes);
   std::cout << eval::format_planning_table(rows);
   if (!o.json.empty()) {
@@ -94,6 +125,7 @@ std::function<int()> add_eval_planning(CLI::App& eval) {
   auto* sub = eval.add_subcommand("planning", "Planner benchmark: closed-loop episodes per planner and world");
   auto o = std::make_shared<PlanningOptions>();
   auto& c = o->config;
+  add_distributed_options(sub, o->dist);
   sub->add_option("scenarios", c.scenarios, "Scenario YAMLs whose ego is a planner (its params carry the task)")
       ->required();
   sub->add_option("--planners", c.planners, "Planners: ilf ibr cv log sampp_plan (default all)")->delimiter(',');

@@ -1,6 +1,8 @@
 #include "apps/eval/planning_eval.h"
 
 #include <algorithm>
+#include <iterator>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -152,14 +154,19 @@ std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
   if (c.scenarios.empty()) IMAPSIM_FAIL("eval planning: no scenario given");
   if (c.seeds < 1) IMAPSIM_FAIL("eval planning: --seeds must be >= 1, got ", c.seeds);
   for (const auto& p : c.planners) planner_controller(p);  // unknown keys fail before any episode runs
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
+    IMAPSIM_FAIL("eval planning: shard ", c.shard_index, "/", c.shard_count, " is not a shard");
   std::vector<EpisodeOutcome> out;
+  int index = 0;
   for (const auto& yaml : c.scenarios) {
     const bool adversarial = c.adversarial_control && has_adversarial_target(yaml);
     for (const auto& world : c.worlds)
       for (const auto& planner : c.planners)
         for (int s = 0; s < c.seeds; ++s)
           for (int control = 0; control <= (adversarial ? 1 : 0); ++control) {
+            if (index++ % c.shard_count != c.shard_index) continue;
             out.push_back(run_episode(c, yaml, planner, world, c.first_seed + static_cast<std::uint64_t>(s), control));
+            out.back().index = index - 1;
             if (log) {
               const auto& o = out.back();
               std::ostringstream line;
@@ -175,6 +182,57 @@ std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
           }
   }
   return out;
+}
+
+nlohmann::json outcome_json(const EpisodeOutcome& o) {
+  nlohmann::json j{{"index", o.index}, {"scenario", o.scenario}, {"planner", o.planner}, {"world", o.world},
+                   {"task", o.task}, {"seed", o.seed}, {"adversarial_control", o.adversarial_control},
+                   {"success", o.success}, {"collided", o.collided}, {"offroad", o.offroad},
+                   {"min_distance_m", o.min_distance_m}, {"ego_return", o.ego_return}, {"steps", o.steps},
+                   {"plan_times_s", o.plan_times_s}, {"iterations_to_1pct", o.iterations_to_1pct},
+                   {"reward_curves", o.reward_curves}, {"wall_s", o.wall_s}};
+  j["target_mean_speed_mps"] = o.target_mean_speed_mps ? nlohmann::json(*o.target_mean_speed_mps) : nlohmann::json(nullptr);
+  return j;
+}
+
+EpisodeOutcome outcome_from_json(const nlohmann::json& j, const std::string& where) {
+  EpisodeOutcome o;
+  try {
+    o.index = j.at("index").get<int>();
+    o.scenario = j.at("scenario").get<std::string>(), o.planner = j.at("planner").get<std::string>();
+    o.world = j.at("world").get<std::string>(), o.task = j.at("task").get<std::string>();
+    o.seed = j.at("seed").get<std::uint64_t>(), o.adversarial_control = j.at("adversarial_control").get<bool>();
+    o.success = j.at("success").get<bool>(), o.collided = j.at("collided").get<bool>();
+    o.offroad = j.at("offroad").get<bool>();
+    // NaN travels as null.
+    auto number = [&](const char* key) {
+      return j.at(key).is_null() ? std::numeric_limits<double>::quiet_NaN() : j.at(key).get<double>();
+    };
+    o.min_distance_m = number("min_distance_m"), o.ego_return = number("ego_return"), o.wall_s = number("wall_s");
+    o.steps = j.at("steps").get<int>();
+    for (const auto& v : j.at("plan_times_s")) o.plan_times_s.push_back(v.is_null() ? std::nan("") : v.get<double>());
+    for (const auto& v : j.at("iterations_to_1pct"))
+      o.iterations_to_1pct.push_back(v.is_null() ? std::nan("") : v.get<double>());
+    for (const auto& curve : j.at("reward_curves")) {
+      o.reward_curves.emplace_back();
+      for (const auto& v : curve) o.reward_curves.back().push_back(v.is_null() ? std::nan("") : v.get<double>());
+    }
+    if (!j.at("target_mean_speed_mps").is_null()) o.target_mean_speed_mps = j.at("target_mean_speed_mps").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    IMAPSIM_FAIL(where, ": not a planning episode (", e.what(), ")");
+  }
+  return o;
+}
+
+std::vector<EpisodeOutcome> merge_outcomes(std::vector<std::vector<EpisodeOutcome>> shards) {
+  std::vector<EpisodeOutcome> all;
+  for (auto& s : shards) std::move(s.begin(), s.end(), std::back_inserter(all));
+  std::sort(all.begin(), all.end(), [](const EpisodeOutcome& a, const EpisodeOutcome& b) { return a.index < b.index; });
+  for (std::size_t k = 0; k < all.size(); ++k)
+    if (all[k].index != static_cast<int>(k))
+      IMAPSIM_FAIL("eval planning: the shards' episodes do not add up (episode ", k, " is ",
+                   k > 0 && all[k].index == all[k - 1].index ? "repeated" : "missing", ")");
+  return all;
 }
 
 std::vector<PlanningRow> summarise(const PlanningEvalConfig& c, const std::vector<EpisodeOutcome>& outcomes) {

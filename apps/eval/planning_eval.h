@@ -40,9 +40,13 @@ struct PlanningEvalConfig {
   // Scenarios with an adversarial target are also run with the adversarial weight at 0, so
   // the target's speed can be compared with and without the adversarial term.
   bool adversarial_control = true;
+  // Episodes are numbered in the order run_planning_episodes enumerates them; a shard runs those
+  // whose number k has k % shard_count == shard_index (the ranks of a distributed run).
+  int shard_index = 0, shard_count = 1;
 };
 
 struct EpisodeOutcome {
+  int index = 0;  // position in the enumeration of every episode (see PlanningEvalConfig)
   std::string scenario, planner, world, task;  // task: lane_change | route | none
   std::uint64_t seed = 0;
   bool adversarial_control = false;  // the run with the adversarial weight at 0
@@ -76,6 +80,13 @@ std::vector<PlanningRow> summarise(const PlanningEvalConfig& config, const std::
 std::string format_planning_table(const std::vector<PlanningRow>& rows);
 nlohmann::json planning_json(const PlanningEvalConfig& config, const std::vector<PlanningRow>& rows,
                              const std::vector<EpisodeOutcome>& outcomes);
+
+// One episode, every field (for sending it between ranks), and back; `where` names the source in
+// errors. merge_outcomes orders the episodes of several shards by index and checks that none is
+// missing or repeated.
+nlohmann::json outcome_json(const EpisodeOutcome& o);
+EpisodeOutcome outcome_from_json(const nlohmann::json& j, const std::string& where);
+std::vector<EpisodeOutcome> merge_outcomes(std::vector<std::vector<EpisodeOutcome>> shards);
 
 // The ego controller spec of a planner key (ilf -> ilf_mpc; cv -> mpc with predictor
 // constant_velocity, ...); Error for an unknown key.

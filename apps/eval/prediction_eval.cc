@@ -1,5 +1,8 @@
 #include "apps/eval/prediction_eval.h"
 
+#include <algorithm>
+#include <tuple>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -179,6 +182,63 @@ nlohmann::json report_json(const PredictionReport& r, const SceneBootstrap& boot
   }
   return {{"data", r.data}, {"scenes", r.scenes}, {"windows", r.windows}, {"all_windows", r.all_windows},
           {"data_has_map", r.data_has_map}, {"bootstrap_resamples", r.bootstrap_resamples}, {"rows", rows}};
+}
+
+nlohmann::json shard_json(const PredictionReport& report, const imap::WindowDataset& data) {
+  nlohmann::json j;
+  j["scenes"] = nlohmann::json::array();
+  for (std::size_t s = 0; s < data.num_scenes(); ++s) j["scenes"].push_back(data.scene(static_cast<int>(s)).name);
+  j["windows"] = report.windows;
+  j["data_has_map"] = report.data_has_map;
+  j["rows"] = nlohmann::json::array();
+  for (const auto& row : report.rows) {
+    nlohmann::json sums = nlohmann::json::array();
+    for (const auto& scene : row.sums) {
+      nlohmann::json columns = nlohmann::json::array();
+      for (const auto& c : scene) columns.push_back({c.ade, c.fde, c.count});
+      sums.push_back(columns);
+    }
+    j["rows"].push_back({{"key", row.spec.key}, {"available", row.available}, {"note", row.note},
+                         {"seconds", row.seconds}, {"sums", sums}});
+  }
+  return j;
+}
+
+PredictionReport merge_shards(const PredictionReport& like, const std::vector<nlohmann::json>& shards,
+                              const std::map<std::string, int>& load_order) {
+  PredictionReport out = like;
+  // (load position, shard, position in the shard) of every scene.
+  std::vector<std::tuple<int, std::size_t, std::size_t>> scenes;
+  out.windows = 0;
+  out.data_has_map = false;
+  for (std::size_t r = 0; r < shards.size(); ++r) {
+    const auto& names = shards[r].at("scenes");
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const auto it = load_order.find(names[k].get<std::string>());
+      if (it == load_order.end()) IMAPSIM_FAIL("eval prediction: rank ", r, " scored scene ", names[k], ", which rank 0 did not load");
+      scenes.emplace_back(it->second, r, k);
+    }
+    out.windows += shards[r].at("windows").get<long>();
+    out.data_has_map = out.data_has_map || shards[r].at("data_has_map").get<bool>();
+    if (shards[r].at("rows").size() != out.rows.size())
+      IMAPSIM_FAIL("eval prediction: rank ", r, " has ", shards[r].at("rows").size(), " rows, rank 0 ", out.rows.size());
+  }
+  std::sort(scenes.begin(), scenes.end());
+  out.scenes = static_cast<int>(scenes.size());
+  for (std::size_t i = 0; i < out.rows.size(); ++i) {
+    RowResult& row = out.rows[i];
+    row.sums.clear();
+    row.seconds = 0.0;
+    for (const auto& shard : shards) row.seconds += shard.at("rows")[i].at("seconds").get<double>();
+    for (const auto& [position, r, k] : scenes) {
+      const auto& columns = shards[r].at("rows")[i].at("sums")[k];
+      SceneSums sums;
+      for (int c = 0; c < kNumColumns; ++c)
+        sums[c] = {columns[c][0].get<double>(), columns[c][1].get<double>(), columns[c][2].get<long>()};
+      row.sums.push_back(sums);
+    }
+  }
+  return out;
 }
 
 }  // namespace imapsim::eval

@@ -3,6 +3,7 @@
 // errors are summed per scene, and intervals are bootstrapped over scenes with the same draws
 // for every row (so that the paired intervals between rows are meaningful).
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -56,5 +57,12 @@ std::string format_report(const PredictionReport& report, const SceneBootstrap& 
 // {"rows": [{"model", "ade_ego", "fde_ego", "ade_others", "fde_others", "ade_others_moving",
 // "fde_others_moving", counts, intervals, ...}], ...}; unavailable rows carry nulls.
 nlohmann::json report_json(const PredictionReport& report, const SceneBootstrap& bootstrap);
+
+// A rank's part of a distributed table (its rows' per-scene sums, with the scenes' names) and the
+// whole table from every rank's part: scenes in `load_order` (name -> position in the loaded
+// order, which the one-process table follows). `like` gives everything but the sums.
+nlohmann::json shard_json(const PredictionReport& report, const imap::WindowDataset& data);
+PredictionReport merge_shards(const PredictionReport& like, const std::vector<nlohmann::json>& shards,
+                              const std::map<std::string, int>& load_order);
 
 }  // namespace imapsim::eval

@@ -130,6 +130,46 @@ TEST(Distributed, SimAgentsOverTwoRanksEqualsOneProcess) {
   EXPECT_EQ(a["scenes"].dump(), b["scenes"].dump());
 }
 
+// Runs `args` on two ranks and on one process; returns (rank 0's stdout, the process's stdout).
+std::pair<std::string, std::string> two_ranks_and_one(const std::string& args, const fs::path& dir) {
+  const int port = free_port();
+  start(args + rank_args(1, 2, port), dir / "rank1.log");
+  const int rc0 = std::system((binary_in_source_dir(args + rank_args(0, 2, port)) + " > '" + (dir / "rank0.txt").string() +
+                               "' 2> '" + (dir / "rank0.err").string() + "'").c_str());
+  EXPECT_EQ(rc0, 0) << testing::read_file(dir / "rank0.err");
+  EXPECT_EQ(wait_for(dir / "rank1.log", 60), 0) << testing::read_file(dir / "rank1.log");
+  const int rc = std::system((binary_in_source_dir(args) + " > '" + (dir / "one.txt").string() + "' 2> /dev/null").c_str());
+  EXPECT_EQ(rc, 0);
+  return {testing::read_file(dir / "rank0.txt"), testing::read_file(dir / "one.txt")};
+}
+
+TEST(Distributed, ThePredictionTableOverTwoRanksEqualsOneProcess) {
+  const auto [ranks, one] =
+      two_ranks_and_one("eval prediction --data scenarios/womd --rows cv,no_interact,map", testing::temp_dir());
+  EXPECT_NE(one.find("+Map"), std::string::npos) << one;
+  EXPECT_EQ(ranks, one);
+}
+
+TEST(Distributed, ThePlannerTableOverTwoRanksEqualsOneProcess) {
+  const fs::path dir = testing::temp_dir();
+  const std::string args = "eval planning scenarios/lane_change.yaml --planners cv,log --worlds idm,log --seeds 2 --steps 8";
+  const int port = free_port();
+  start(args + rank_args(1, 2, port), dir / "rank1.log");
+  ASSERT_EQ(run(args + " --json '" + (dir / "ranks.json").string() + "'" + rank_args(0, 2, port), dir / "rank0.log"), 0)
+      << testing::read_file(dir / "rank0.log");
+  ASSERT_EQ(wait_for(dir / "rank1.log", 60), 0) << testing::read_file(dir / "rank1.log");
+  ASSERT_EQ(run(args + " --json '" + (dir / "one.json").string() + "'", dir / "one.log"), 0);
+  // Everything but the measured times.
+  auto strip = [](nlohmann::json j) {
+    for (auto& r : j["rows"]) r.erase("plan_time_median_s"), r.erase("plan_time_p95_s");
+    for (auto& e : j["episodes"]) e.erase("plan_time_median_s"), e.erase("wall_s");
+    return j.dump();
+  };
+  const auto one = nlohmann::json::parse(testing::read_file(dir / "one.json"));
+  ASSERT_EQ(one["episodes"].size(), 8u);
+  EXPECT_EQ(strip(nlohmann::json::parse(testing::read_file(dir / "ranks.json"))), strip(one));
+}
+
 TEST(Distributed, ARankThatNeverJoinsIsAnErrorWithinTheTimeout) {
   const fs::path dir = testing::temp_dir();
   const auto t0 = std::chrono::steady_clock::now();
