@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  cmake g++ make pkg-config git
+  cmake g++ make pkg-config git procps
   libeigen3-dev libfcl-dev libccd-dev libbox2d-dev
   libosmesa6-dev libglu1-mesa-dev
   libtorch-dev libgloo-dev libopenblas-dev libopenblas0-pthread
