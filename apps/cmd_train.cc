@@ -23,7 +23,7 @@ struct TrainOptions {
   std::string model = "imap";
   std::string variant = "map";
   std::vector<std::string> data;  // several folders are read one after the other (WOMD + NGSIM)
-  std::string val, out, resume;
+  std::string val, out, resume, init;
   std::uint64_t seed = 0;
   int epochs = 10;
   int batch_size = 32;
@@ -74,6 +74,8 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--seed", o->seed, "Seed of initialisation, data order and augmentation");
   sub.add_option("--epochs", o->epochs, "Epochs (learning-rate schedule spans all of them)")->check(CLI::PositiveNumber);
   sub.add_option("--resume", o->resume, "Continue from a checkpoint (OUT.ckpt of an earlier run)");
+  sub.add_option("--init", o->init, "Fine-tune: start from this model's weights with a new optimiser and schedule (imap)")
+      ->check(CLI::ExistingFile);
   sub.add_option("--batch-size", o->batch_size, "Windows per optimiser step")->check(CLI::PositiveNumber);
   sub.add_option("--steps-per-epoch", o->steps_per_epoch, "Limit optimiser steps per epoch (0: all windows)");
   sub.add_option("--threads", o->threads, "Torch threads (1 was fastest for these small ops)")->check(CLI::PositiveNumber);
@@ -126,6 +128,10 @@ Handler register_train(CLI::App& sub) {
     c.threads = o->threads, c.lr = o->lr, c.seed = o->seed, c.force = o->force;
     c.out = o->out;
     if (!o->resume.empty()) c.resume = o->resume;
+    if (!o->init.empty()) {
+      if (is_sampp) IMAPSIM_FAIL("--init is for --model imap");
+      c.init = o->init;
+    }
     c.progress = isatty(STDERR_FILENO) != 0;
     // Checked before reading any data, so a refusal is immediate.
     if (!c.resume && !c.force && std::filesystem::exists(c.out))

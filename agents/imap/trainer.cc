@@ -367,6 +367,20 @@ TrainResult train_imap(const TrainConfig& config, const WindowDataset& train, co
   TrainResult result;
   result.net = ImapNet(c.model);
   ImapNet& net = result.net;
+  if (c.init) {
+    if (c.resume) IMAPSIM_FAIL("train: --init and --resume exclude each other (a checkpoint already holds the weights)");
+    LoadedModel start = load_model(*c.init);
+    if (start.config.variant != c.model.variant || start.config.local != c.model.local)
+      IMAPSIM_FAIL(c.init->string(), ": a ", to_string(start.config.variant), start.config.local ? " (local)" : " (paper)",
+                   " model; --init needs the ", to_string(c.model.variant), c.model.local ? " (local)" : " (paper)",
+                   " variant being trained");
+    torch::NoGradGuard no_grad;
+    const auto from = start.net->named_parameters(), from_buffers = start.net->named_buffers();
+    for (auto& p : net->named_parameters()) p.value().copy_(from[p.key()]);
+    for (auto& b : net->named_buffers()) b.value().copy_(from_buffers[b.key()]);
+    record["init"] = c.init->string();
+    c.record_json = record.dump();
+  }
   TrainHooks hooks;
   hooks.module = net.ptr().get();
   hooks.loss = [&](const SceneTensors& batch) { return forward(net, batch, c.window, loss_terms(c)).loss; };

@@ -45,6 +45,9 @@ struct TrainConfig {
   int threads = 1;           // torch intra-op threads (DESIGN: one was fastest)
   std::filesystem::path out;                   // best model; also out.ckpt and out.csv
   std::optional<std::filesystem::path> resume; // a checkpoint written by an earlier run
+  // Fine-tuning: start from this model file's parameters (same variant and architecture) with a
+  // new optimiser and schedule. The IMAP path only.
+  std::optional<std::filesystem::path> init;
   bool force = false;        // allow overwriting an existing model at `out`
   int stop_after_epoch = 0;  // > 0: return after this epoch (schedule still spans `epochs`)
   bool progress = false;     // draw a progress bar with ETA on stderr

@@ -555,6 +555,7 @@ std::string format_table(const SimAgentsReport& r, const TableOptions& o) {
       << " scenes, every simulated vehicle in " << all_vehicles << " (their files name none)\n";
   out << "  traffic lights: " << exact << " tied to their lane by id, " << by_position
       << " by stop-point position (the file's lane ids name no lane there), " << untied << " near no lane (ignored)\n";
+  out << "  features in 2-D (the data has no heights); where they differ from Waymo's scorer: docs/sim_agents.md\n";
   out << "  means over scenes [95% bootstrap interval, " << o.resamples << " resamples]\n\n";
 
   auto cell = [](const nlohmann::json& m, int precision) {
