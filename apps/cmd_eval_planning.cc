@@ -139,6 +139,8 @@ std::function<int()> add_eval_planning(CLI::App& eval) {
   sub->add_option("--convergence-png", o->convergence_png, "Write the reward-per-iteration figure (ILF vs IBR)");
   sub->add_flag("--force", o->force, "Overwrite existing output files");
   sub->add_option("--threads", o->threads, "Torch threads")->check(CLI::PositiveNumber);
+  sub->add_option("--jobs", c.jobs, "Episodes run at once on threads (default 1; plan times then share the cores)")
+      ->check(CLI::PositiveNumber);
   return [o, sub]() -> int { return sub->parsed() ? run_planning(*o) : -1; };
 }
 

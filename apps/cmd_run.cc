@@ -35,11 +35,6 @@ struct RunOptions {
   bool quiet = false;
 };
 
-bool is_yaml(const std::string& path) {
-  const auto ext = std::filesystem::path(path).extension().string();
-  return ext == ".yaml" || ext == ".yml";
-}
-
 RenderOptions render_options(const RunOptions& o) {
   RenderOptions r;
   if (std::sscanf(o.size.c_str(), "%dx%d", &r.width, &r.height) != 2)
@@ -52,7 +47,7 @@ RenderOptions render_options(const RunOptions& o) {
 }
 
 int run(const RunOptions& o) {
-  EnvConfig config = is_yaml(o.scenario) ? EnvConfig::from_file(o.scenario) : EnvConfig::for_data_file(o.scenario);
+  EnvConfig config = is_scenario_yaml(o.scenario) ? EnvConfig::from_file(o.scenario) : EnvConfig::for_data_file(o.scenario);
   if (o.steps > 0) config.episode_steps = o.steps;
   // Every output is checked before the episode runs, so no run fails at its end.
   if (!o.metrics_json.empty()) prepare_output_file(o.metrics_json, o.force);

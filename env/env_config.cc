@@ -244,4 +244,9 @@ EnvConfig EnvConfig::for_data_file(const std::string& scene) {
   return c;
 }
 
+bool is_scenario_yaml(const std::filesystem::path& path) {
+  const std::string ext = path.extension().string();
+  return ext == ".yaml" || ext == ".yml";
+}
+
 }  // namespace imapsim

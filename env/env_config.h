@@ -74,5 +74,9 @@ struct EnvConfig {
   static EnvConfig for_data_file(const std::string& scene);
 };
 
+// Whether a path names a scenario YAML (.yaml / .yml) rather than a data file: how the command
+// line and the Python package choose between EnvConfig::from_file and for_data_file.
+bool is_scenario_yaml(const std::filesystem::path& path);
+
 
 }  // namespace imapsim

@@ -1,13 +1,16 @@
 #include "apps/eval/planning_eval.h"
 
 #include <algorithm>
-#include <iterator>
-#include <limits>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <iterator>
+#include <limits>
 #include <map>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include "agents/episode_runner.h"
 #include "env/core/error.h"
@@ -153,10 +156,17 @@ std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
                                                   const std::function<void(const std::string&)>& log) {
   if (c.scenarios.empty()) IMAPSIM_FAIL("eval planning: no scenario given");
   if (c.seeds < 1) IMAPSIM_FAIL("eval planning: --seeds must be >= 1, got ", c.seeds);
+  if (c.jobs < 1) IMAPSIM_FAIL("eval planning: --jobs must be >= 1, got ", c.jobs);
   for (const auto& p : c.planners) planner_controller(p);  // unknown keys fail before any episode runs
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count)
     IMAPSIM_FAIL("eval planning: shard ", c.shard_index, "/", c.shard_count, " is not a shard");
-  std::vector<EpisodeOutcome> out;
+  struct Job {
+    int index;
+    std::string yaml, planner, world;
+    std::uint64_t seed;
+    bool control;
+  };
+  std::vector<Job> jobs;
   int index = 0;
   for (const auto& yaml : c.scenarios) {
     const bool adversarial = c.adversarial_control && has_adversarial_target(yaml);
@@ -164,23 +174,58 @@ std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
       for (const auto& planner : c.planners)
         for (int s = 0; s < c.seeds; ++s)
           for (int control = 0; control <= (adversarial ? 1 : 0); ++control) {
-            if (index++ % c.shard_count != c.shard_index) continue;
-            out.push_back(run_episode(c, yaml, planner, world, c.first_seed + static_cast<std::uint64_t>(s), control));
-            out.back().index = index - 1;
-            if (log) {
-              const auto& o = out.back();
-              std::ostringstream line;
-              line << std::fixed << std::setprecision(2) << o.scenario << " " << planner << " world=" << world
-                   << " seed=" << o.seed << (control ? " (adversarial weight 0)" : "") << ": "
-                   << (o.success ? "success" : "no success") << (o.collided ? ", collision" : "")
-                   << (o.offroad ? ", offroad" : "") << ", min dist " << o.min_distance_m << " m, "
-                   << o.plan_times_s.size() << " plans, median " << quantile(o.plan_times_s, 0.5) << " s";
-              if (o.target_mean_speed_mps) line << ", target mean speed " << *o.target_mean_speed_mps << " m/s";
-              line << " (" << o.wall_s << " s)";
-              log(line.str());
-            }
+            if (index % c.shard_count == c.shard_index)
+              jobs.push_back({index, yaml, planner, world, c.first_seed + static_cast<std::uint64_t>(s), control != 0});
+            ++index;
           }
   }
+  // Episodes are independent (each builds its own env, controllers and CEM generator), so they
+  // run on `jobs` threads; each writes only its own slot, and the outcomes do not depend on the
+  // thread count (plan times do: the threads share the cores).
+  std::vector<EpisodeOutcome> out(jobs.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex mutex;
+  std::exception_ptr failure;
+  std::size_t done = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&]() {
+    for (std::size_t k = next++; k < jobs.size(); k = next++) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (failure) return;
+      }
+      try {
+        const Job& j = jobs[k];
+        out[k] = run_episode(c, j.yaml, j.planner, j.world, j.seed, j.control);
+        out[k].index = j.index;
+        std::lock_guard<std::mutex> lock(mutex);
+        ++done;
+        if (!log) continue;
+        const auto& o = out[k];
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::ostringstream line;
+        line << std::fixed << std::setprecision(2) << "[" << done << "/" << jobs.size() << ", ETA "
+             << std::setprecision(0) << elapsed / done * (jobs.size() - done) << " s] " << std::setprecision(2)
+             << o.scenario << " " << j.planner << " world=" << j.world << " seed=" << o.seed
+             << (j.control ? " (adversarial weight 0)" : "") << ": " << (o.success ? "success" : "no success")
+             << (o.collided ? ", collision" : "") << (o.offroad ? ", offroad" : "") << ", min dist "
+             << o.min_distance_m << " m, " << o.plan_times_s.size() << " plans, median "
+             << quantile(o.plan_times_s, 0.5) << " s";
+        if (o.target_mean_speed_mps) line << ", target mean speed " << *o.target_mean_speed_mps << " m/s";
+        line << " (" << o.wall_s << " s)";
+        log(line.str());
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(c.jobs, static_cast<int>(jobs.size())); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
   return out;
 }
 

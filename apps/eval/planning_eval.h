@@ -43,6 +43,7 @@ struct PlanningEvalConfig {
   // Episodes are numbered in the order run_planning_episodes enumerates them; a shard runs those
   // whose number k has k % shard_count == shard_index (the ranks of a distributed run).
   int shard_index = 0, shard_count = 1;
+  int jobs = 1;  // episodes run at once (threads)
 };
 
 struct EpisodeOutcome {

@@ -14,11 +14,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool is_yaml(const fs::path& p) {
-  const std::string ext = p.extension().string();
-  return ext == ".yaml" || ext == ".yml";
-}
-
 // Objects merge key by key; everything else (scalars, sequences, null) replaces.
 void merge_into(YAML::Node target, const YAML::Node& patch) {
   for (const auto& kv : patch) {
@@ -49,7 +44,7 @@ EnvConfig load_config(const std::string& scenario, const std::string& overrides_
   YAML::Node root;
   fs::path base_dir;
   std::string source = scenario;
-  if (is_yaml(path)) {
+  if (is_scenario_yaml(path)) {
     std::ifstream in(path);
     if (!in) IMAPSIM_FAIL(scenario, ": cannot read");
     std::stringstream text;

@@ -236,6 +236,24 @@ TEST(Cli, LaneChangeRunsTheIlfPlannerAndDrawsItsPlan) {
   EXPECT_EQ(probe_video(video).frame_count, 5);
 }
 
+TEST(Cli, EvalPlanningOnSeveralThreadsGivesTheSameEpisodes) {
+  // ibr and cv against an IMAP world (LibTorch on both threads) and IDM, 2 seeds: 8 episodes.
+  const std::string args = "eval planning scenarios/lane_change.yaml --planners cv,ibr --worlds imap,idm --seeds 2 "
+                           "--steps 4 --set samples=16 --set iterations=3 --json '";
+  const fs::path one = testing::temp_dir() / "one.json", two = testing::temp_dir() / "two.json";
+  const CliResult a = imapsim(args + one.string() + "'");
+  ASSERT_EQ(a.code, 0) << a.output;
+  const CliResult b = imapsim(args + two.string() + "' --jobs 2");
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_NE(b.output.find("[8/8, ETA 0 s]"), std::string::npos) << b.output;
+  auto strip = [](nlohmann::json j) {  // everything but the measured times
+    for (auto& r : j["rows"]) r.erase("plan_time_median_s"), r.erase("plan_time_p95_s");
+    for (auto& e : j["episodes"]) e.erase("plan_time_median_s"), e.erase("wall_s");
+    return j.dump();
+  };
+  EXPECT_EQ(strip(nlohmann::json::parse(testing::read_file(two))), strip(nlohmann::json::parse(testing::read_file(one))));
+}
+
 TEST(Cli, EvalPlanningPrintsOneRowPerPlannerAndWorld) {
   const fs::path json = testing::temp_dir() / "planning.json";
   const fs::path png = testing::temp_dir() / "convergence.png";

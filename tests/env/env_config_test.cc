@@ -122,3 +122,17 @@ TEST(EnvConfig, MissingFileIsAnError) {
 
 }  // namespace
 }  // namespace imapsim
+
+namespace imapsim {
+namespace {
+
+TEST(EnvConfig, TellsScenarioYamlsFromDataFiles) {
+  EXPECT_TRUE(is_scenario_yaml("scenarios/default.yaml"));
+  EXPECT_TRUE(is_scenario_yaml("a/b.yml"));
+  EXPECT_FALSE(is_scenario_yaml("scenarios/womd/tfrecord-00015-of-00150_a898cbc905050656.json.gz"));
+  EXPECT_FALSE(is_scenario_yaml("scene.xml"));
+  EXPECT_FALSE(is_scenario_yaml("yaml"));
+}
+
+}  // namespace
+}  // namespace imapsim
