@@ -1,7 +1,6 @@
 #include "apps/eval/planning_eval.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -10,9 +9,9 @@
 #include <map>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 #include "agents/episode_runner.h"
+#include "apps/eval/parallel.h"
 #include "env/core/error.h"
 #include "env/env.h"
 #include "planners/planner_controller.h"
@@ -180,52 +179,32 @@ std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
           }
   }
   // Episodes are independent (each builds its own env, controllers and CEM generator), so they
-  // run on `jobs` threads; each writes only its own slot, and the outcomes do not depend on the
-  // thread count (plan times do: the threads share the cores).
+  // run on `jobs` threads; the outcomes do not depend on the thread count (plan times do: the
+  // threads share the cores).
   std::vector<EpisodeOutcome> out(jobs.size());
-  std::atomic<std::size_t> next{0};
-  std::mutex mutex;
-  std::exception_ptr failure;
+  std::mutex mutex;  // the progress count and the log
   std::size_t done = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&]() {
-    for (std::size_t k = next++; k < jobs.size(); k = next++) {
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (failure) return;
-      }
-      try {
-        const Job& j = jobs[k];
-        out[k] = run_episode(c, j.yaml, j.planner, j.world, j.seed, j.control);
-        out[k].index = j.index;
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-        if (!log) continue;
-        const auto& o = out[k];
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::ostringstream line;
-        line << std::fixed << std::setprecision(2) << "[" << done << "/" << jobs.size() << ", ETA "
-             << std::setprecision(0) << elapsed / done * (jobs.size() - done) << " s] " << std::setprecision(2)
-             << o.scenario << " " << j.planner << " world=" << j.world << " seed=" << o.seed
-             << (j.control ? " (adversarial weight 0)" : "") << ": " << (o.success ? "success" : "no success")
-             << (o.collided ? ", collision" : "") << (o.offroad ? ", offroad" : "") << ", min dist "
-             << o.min_distance_m << " m, " << o.plan_times_s.size() << " plans, median "
-             << quantile(o.plan_times_s, 0.5) << " s";
-        if (o.target_mean_speed_mps) line << ", target mean speed " << *o.target_mean_speed_mps << " m/s";
-        line << " (" << o.wall_s << " s)";
-        log(line.str());
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        return;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::min<int>(c.jobs, static_cast<int>(jobs.size())); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  run_jobs(c.jobs, jobs.size(), [&](std::size_t k) {
+    const Job& j = jobs[k];
+    out[k] = run_episode(c, j.yaml, j.planner, j.world, j.seed, j.control);
+    out[k].index = j.index;
+    std::lock_guard<std::mutex> lock(mutex);
+    ++done;
+    if (!log) return;
+    const auto& o = out[k];
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::ostringstream line;
+    line << std::fixed << "[" << done << "/" << jobs.size() << ", ETA " << std::setprecision(0)
+         << elapsed / done * (jobs.size() - done) << " s] " << std::setprecision(2) << o.scenario << " " << j.planner
+         << " world=" << j.world << " seed=" << o.seed << (j.control ? " (adversarial weight 0)" : "") << ": "
+         << (o.success ? "success" : "no success") << (o.collided ? ", collision" : "") << (o.offroad ? ", offroad" : "")
+         << ", min dist " << o.min_distance_m << " m, " << o.plan_times_s.size() << " plans, median "
+         << quantile(o.plan_times_s, 0.5) << " s";
+    if (o.target_mean_speed_mps) line << ", target mean speed " << *o.target_mean_speed_mps << " m/s";
+    line << " (" << o.wall_s << " s)";
+    log(line.str());
+  });
   return out;
 }
 

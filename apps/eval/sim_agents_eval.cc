@@ -1,20 +1,18 @@
 #include "apps/eval/sim_agents_eval.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <random>
 #include <set>
 #include <sstream>
-#include <thread>
 
 #include "agents/episode_runner.h"
+#include "apps/eval/parallel.h"
 #include "env/core/error.h"
 #include "env/env.h"
 
@@ -344,37 +342,15 @@ SimAgentsReport run_sim_agents(const std::vector<Scenario>& all, const SimAgents
   std::vector<Job> jobs;
   for (int r = 0; r < static_cast<int>(c.controllers.size()); ++r)
     for (int s = 0; s < static_cast<int>(scored.size()); ++s) jobs.push_back({r, s});
-  // Cells are independent and write only their own slot, so the table does not depend on the
-  // thread count. The first error stops the others and is rethrown here.
-  std::atomic<std::size_t> next{0};
-  std::mutex mutex;
-  std::exception_ptr failure;
+  // Cells are independent, so the table does not depend on the thread count.
   std::vector<long> runs(jobs.size(), 0);
   std::vector<double> wall(jobs.size(), 0.0);
-  auto worker = [&]() {
-    for (std::size_t j = next++; j < jobs.size(); j = next++) {
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (failure) return;
-      }
-      try {
-        const auto t0 = std::chrono::steady_clock::now();
-        const Job& job = jobs[j];
-        report.rows[job.row].scenes[job.scene] = run_cell(*scored[job.scene], c.controllers[job.row], c, runs[j]);
-        wall[j] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        return;
-      }
-    }
-  };
-  const int threads = std::max(1, std::min<int>(c.threads, static_cast<int>(jobs.size())));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
+  run_jobs(c.threads, jobs.size(), [&](std::size_t j) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Job& job = jobs[j];
+    report.rows[job.row].scenes[job.scene] = run_cell(*scored[job.scene], c.controllers[job.row], c, runs[j]);
+    wall[j] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     report.rows[jobs[j].row].rollouts_run += runs[j];
     report.rows[jobs[j].row].wall_s += wall[j];
