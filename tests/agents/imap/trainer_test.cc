@@ -96,6 +96,35 @@ TEST(Trainer, DeterministicForASeed) {
   EXPECT_FALSE(same_params(a.net, c.net));
 }
 
+TEST(Trainer, InitStartsFromAModelsWeights) {
+  const auto dir = imapsim::testing::temp_dir();
+  const auto data = tiny_data();
+  auto a = train_imap(tiny_config(dir / "a.pt"), data.train, data.val, nullptr);
+  // With a vanishing learning rate the fine-tune ends where it started: at a's weights, not at
+  // its own seed's initialisation.
+  auto tuned = tiny_config(dir / "tuned.pt");
+  tuned.seed = 7, tuned.lr = 1e-12, tuned.init = dir / "a.pt";
+  auto b = train_imap(tuned, data.train, data.val, nullptr);
+  auto fresh = tuned;
+  fresh.out = dir / "fresh.pt", fresh.init.reset();
+  auto c = train_imap(fresh, data.train, data.val, nullptr);
+  const auto pa = params_of(a.net), pb = params_of(b.net), pc = params_of(c.net);
+  double tuned_gap = 0.0, fresh_gap = 0.0;
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    tuned_gap = std::max(tuned_gap, (pa[i] - pb[i]).abs().max().item<double>());
+    fresh_gap = std::max(fresh_gap, (pa[i] - pc[i]).abs().max().item<double>());
+  }
+  EXPECT_LT(tuned_gap, 1e-6);
+  EXPECT_GT(fresh_gap, 1e-3);
+  // Another variant's model, or --init with --resume, is refused.
+  auto wrong = tiny_config(dir / "wrong.pt", Variant::kMap);
+  wrong.init = dir / "a.pt";
+  EXPECT_THROW(train_imap(wrong, data.train, data.val, nullptr), Error);
+  auto both = tuned;
+  both.out = dir / "both.pt", both.resume = checkpoint_path(dir / "a.pt");
+  EXPECT_THROW(train_imap(both, data.train, data.val, nullptr), Error);
+}
+
 TEST(Trainer, RefusesToOverwriteWithoutForce) {
   const auto dir = imapsim::testing::temp_dir();
   const auto data = tiny_data();
