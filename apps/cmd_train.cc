@@ -32,6 +32,7 @@ struct TrainOptions {
   double lr = 2e-3;
   int max_agents = 16;
   int max_polylines = 96;
+  int horizon = 30;
   int max_files = 0;
   int val_stride = 10;
   bool force = false;
@@ -82,6 +83,8 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--lr", o->lr, "Peak learning rate (warm-up, cosine decay)");
   sub.add_option("--max-agents", o->max_agents, "Agents per window (ego + nearest)")->check(CLI::PositiveNumber);
   sub.add_option("--max-polylines", o->max_polylines, "Map segments per window")->check(CLI::PositiveNumber);
+  sub.add_option("--horizon", o->horizon, "Rollout steps of the imitation loss (default 30: 3 s; 0.1 s each)")
+      ->check(CLI::PositiveNumber);
   sub.add_option("--max-files", o->max_files, "Read at most this many files per directory (0: all)");
   sub.add_option("--val-stride", o->val_stride, "Validation start steps 10, 10+S, ... <= 60")->check(CLI::PositiveNumber);
   sub.add_flag("--force", o->force, "Overwrite an existing model file");
@@ -115,6 +118,7 @@ Handler register_train(CLI::App& sub) {
     c.augment = o->no_augment ? imap::AugmentConfig{} : imap::AugmentConfig::paper(c.nlls);
     c.window.max_agents = o->max_agents;
     c.window.max_polylines = o->max_polylines;
+    c.window.horizon = o->horizon;
     const Recipe r = recipe_of(o->arch);
     c.model.local = o->arch == "local" && !is_sampp;
     c.augment.force_probability = is_sampp ? 0.0 : o->force_prob.value_or(r.force_prob);

@@ -96,6 +96,27 @@ double max_parameter_difference(const fs::path& a, const fs::path& b) {
   return d;
 }
 
+// Not distributed, but the same binary and helpers: the training options that shape a run reach
+// the model file (its window and its training record).
+TEST(TrainCli, HorizonAndInitReachTheModel) {
+  const fs::path dir = testing::temp_dir();
+  const std::string base = with(kTrain, "--epochs 2", "--epochs 1");
+  ASSERT_EQ(run(base + " --horizon 20 --out '" + (dir / "a.pt").string() + "'", dir / "a.log"), 0)
+      << testing::read_file(dir / "a.log");
+  const auto a = imap::load_model(dir / "a.pt");
+  EXPECT_EQ(a.window.horizon, 20);
+  ASSERT_EQ(run(base + " --horizon 20 --init '" + (dir / "a.pt").string() + "' --out '" + (dir / "b.pt").string() + "'",
+                dir / "b.log"),
+            0)
+      << testing::read_file(dir / "b.log");
+  const auto record = nlohmann::json::parse(imap::load_model(dir / "b.pt").record_json);
+  EXPECT_EQ(record.at("init").get<std::string>(), (dir / "a.pt").string());
+  EXPECT_EQ(run(with(base, "--model imap", "--model sampp") + " --init '" + (dir / "a.pt").string() + "' --out '" + (dir / "c.pt").string() + "'",
+                dir / "c.log"),
+            1);
+  EXPECT_NE(testing::read_file(dir / "c.log").find("--init is for --model imap"), std::string::npos);
+}
+
 TEST(Distributed, TwoTrainingRanksEqualOneProcessOnTheSameSlices) {
   const fs::path dir = testing::temp_dir();
   const int port = free_port();
