@@ -53,17 +53,19 @@ void add_table_options(CLI::App* cmd, TableOutputs& o) {
 }
 
 void write_outputs(const sa::SimAgentsReport& report, const TableOutputs& o) {
-  std::cout << sa::format_table(report, o.table);
+  // The bootstrap runs once; the text, the JSON and the chart show the same numbers.
+  const nlohmann::json table = sa::table_json(report, o.table);
+  std::cout << sa::format_table(report, table);
   if (!o.json.empty()) {
     nlohmann::json j = sa::report_json(report);
-    j["table"] = sa::table_json(report, o.table);
+    j["table"] = table;
     std::ofstream f(o.json);
     f << j.dump(1) << "\n";
     if (!f) IMAPSIM_FAIL(o.json, ": cannot write");
     std::cerr << "wrote " << o.json << "\n";
   }
   if (!o.png.empty()) {
-    sa::write_chart_png(o.png, report, o.table, true);
+    sa::write_chart_png(o.png, report, table, true);
     std::cerr << "wrote " << o.png << "\n";
   }
 }

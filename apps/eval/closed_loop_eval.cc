@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "agents/episode_runner.h"
+#include "apps/eval/closed_loop_config.h"
 #include "env/core/error.h"
 #include "env/env.h"
 #include "env/metrics.h"
@@ -40,18 +41,8 @@ ClosedLoopReport run_closed_loop(const std::vector<Scenario>& scenes, const Clos
       if (scene.num_steps < c.start_step + c.steps + 1) continue;
       Scenario sc = scene;
       if (sc.ego_index < 0) choose_ego(sc);
-      EnvConfig config;
-      config.name = "closed-loop";
-      config.scene = sc.source;
-      config.start_step = c.start_step;
-      config.episode_steps = c.steps;
-      config.agents.ego = spec_of(name, c);
-      config.agents.others = spec_of(name, c);
-      config.agents.others_types = {AgentType::kVehicle};
-      config.agents.others_radius_m = c.radius_m;
-      config.agents.rest.name = kLogReplay;
-      config.termination.on_collision = false;
-      config.termination.on_offroad = false;
+      const EnvConfig config =
+          closed_loop_config("closed-loop", sc, c.start_step, c.steps, spec_of(name, c), {AgentType::kVehicle}, c.radius_m);
       Env env(config, std::move(sc));
       EpisodeRunner runner(env);
       const EpisodeResult r = runner.run(c.seed);

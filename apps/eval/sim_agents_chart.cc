@@ -12,8 +12,7 @@ double value_or_nan(const nlohmann::json& v) {
 }
 }  // namespace
 
-BarChart realism_chart(const SimAgentsReport& report, const TableOptions& options) {
-  const nlohmann::json table = table_json(report, options);
+BarChart realism_chart(const SimAgentsReport& report, const nlohmann::json& table) {
   BarChart chart;
   chart.title = "Sim agents realism (WOSAC 2025), " + std::to_string(table["scenes_scored"].get<int>()) + " scenes";
   chart.y_label = "likelihood";
@@ -35,9 +34,9 @@ BarChart realism_chart(const SimAgentsReport& report, const TableOptions& option
   return chart;
 }
 
-void write_chart_png(const std::filesystem::path& path, const SimAgentsReport& report, const TableOptions& options,
+void write_chart_png(const std::filesystem::path& path, const SimAgentsReport& report, const nlohmann::json& table,
                      bool force) {
-  write_bar_chart_png(path, realism_chart(report, options), force);
+  write_bar_chart_png(path, realism_chart(report, table), force);
 }
 
 }  // namespace imapsim::apps::eval::sim_agents

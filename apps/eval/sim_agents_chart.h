@@ -8,8 +8,9 @@
 
 namespace imapsim::apps::eval::sim_agents {
 
-BarChart realism_chart(const SimAgentsReport& report, const TableOptions& options);
-void write_chart_png(const std::filesystem::path& path, const SimAgentsReport& report, const TableOptions& options,
+// `table`: what table_json computed for `report`.
+BarChart realism_chart(const SimAgentsReport& report, const nlohmann::json& table);
+void write_chart_png(const std::filesystem::path& path, const SimAgentsReport& report, const nlohmann::json& table,
                      bool force);
 
 }  // namespace imapsim::apps::eval::sim_agents

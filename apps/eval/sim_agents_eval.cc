@@ -7,11 +7,13 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <memory>
 #include <random>
 #include <set>
 #include <sstream>
 
 #include "agents/episode_runner.h"
+#include "apps/eval/closed_loop_config.h"
 #include "apps/eval/parallel.h"
 #include "env/core/error.h"
 #include "env/env.h"
@@ -82,46 +84,48 @@ struct Job {
   int row, scene;
 };
 
+// What every controller's cell of one scene shares: the scene in its ego frame, the simulated and
+// scored objects, the log's trajectories and features, the map geometry. Built once per scene.
+struct PreparedScene {
+  Scenario scene;  // ego chosen, re-centred on the ego at the start step
+  SceneObjects objects;
+  Trajectories log;
+  std::unique_ptr<SceneMap> map;
+  RolloutFeatures log_features;
+};
+
+PreparedScene prepare_scene(const Scenario& original, const SimAgentsConfig& c) {
+  PreparedScene p;
+  p.scene = original;
+  if (p.scene.ego_index < 0) choose_ego(p.scene);
+  transform_scenario(p.scene, ego_frame(p.scene, c.start_step));  // what Env's recenter does
+  p.objects = scene_objects(p.scene, c.start_step);
+  p.log = logged_trajectories(p.scene, p.objects.tracks, c.start_step + c.steps + 1);
+  p.map = std::make_unique<SceneMap>(p.scene);
+  p.log_features = compute_features(p.log, p.log, p.objects.evaluated, c.start_step + 1, *p.map, p.scene.dt_s);
+  return p;
+}
+
 // One (controller, scene) cell: its rollouts and their score.
-SceneScore run_cell(const Scenario& scene, const ControllerEntry& entry, const SimAgentsConfig& c, long& rollouts_run) {
-  Scenario sc = scene;
-  if (sc.ego_index < 0) choose_ego(sc);
-  EnvConfig config;
-  config.name = "sim-agents";
-  config.scene = sc.source;
-  config.start_step = c.start_step;
-  config.episode_steps = c.steps;
-  config.agents.ego = spec_of(entry);
-  config.agents.others = spec_of(entry);
-  config.agents.others_types = {AgentType::kVehicle, AgentType::kPedestrian, AgentType::kCyclist, AgentType::kOther};
-  config.agents.others_radius_m = std::numeric_limits<double>::infinity();
-  config.agents.rest.name = kLogReplay;
-  config.termination.on_collision = false;
-  config.termination.on_offroad = false;
-  // The controllers read the world through WorldView; nobody reads the observation vectors.
-  config.observation.max_agents = 0;
-  config.observation.max_road_points = 0;
-  Env env(config, std::move(sc));
+SceneScore run_cell(const PreparedScene& p, const ControllerEntry& entry, const SimAgentsConfig& c, long& rollouts_run) {
+  EnvConfig config = closed_loop_config("sim-agents", p.scene, c.start_step, c.steps, spec_of(entry),
+                                        {AgentType::kVehicle, AgentType::kPedestrian, AgentType::kCyclist, AgentType::kOther},
+                                        std::numeric_limits<double>::infinity());
+  config.recenter = false;  // prepare_scene did
+  Env env(config, p.scene);
   EpisodeRunner runner(env);
-  const Scenario& s = env.scenario();
-  const SceneObjects objects = scene_objects(s, c.start_step);
-  const int T = c.start_step + c.steps + 1;
-  const Trajectories log = logged_trajectories(s, objects.tracks, T);
-  const SceneMap map(s);
-  const RolloutFeatures log_features = compute_features(log, log, objects.evaluated, c.start_step + 1, map, s.dt_s);
   const int runs = entry.stochastic ? c.rollouts : 1;
   std::vector<RolloutFeatures> features;
   std::vector<int> copies;
   for (int r = 0; r < runs; ++r) {
     runner.run(static_cast<std::uint64_t>(r));
-    const auto history = env.history();
-    const Trajectories tr = rollout_trajectories(log, objects, history, c.start_step);
-    features.push_back(compute_features(tr, log, objects.evaluated, c.start_step + 1, map, s.dt_s));
+    const Trajectories tr = rollout_trajectories(p.log, p.objects, env.history(), c.start_step);
+    features.push_back(compute_features(tr, p.log, p.objects.evaluated, c.start_step + 1, *p.map, p.scene.dt_s));
     copies.push_back(entry.stochastic ? 1 : c.rollouts);
   }
   rollouts_run += runs;
-  SceneScore score = score_scene(log_features, features, copies);
-  score.scene = scene.name;
+  SceneScore score = score_scene(p.log_features, features, copies);
+  score.scene = p.scene.name;
   return score;
 }
 
@@ -309,7 +313,9 @@ SimAgentsReport run_sim_agents(const std::vector<Scenario>& all, const SimAgents
   SimAgentsReport report;
   report.rollouts = c.rollouts, report.start_step = c.start_step, report.steps = c.steps;
   report.shard_index = c.shard_index, report.shard_count = c.shard_count;
-  std::vector<const Scenario*> scored;
+  // The shard's scenes with a long enough log and a map are prepared (in parallel); those with
+  // no scored object left are then skipped too.
+  std::vector<const Scenario*> candidates;
   for (std::size_t k = 0; k < sorted.size(); ++k) {
     if (static_cast<int>(k % c.shard_count) != c.shard_index) continue;
     const Scenario& s = *sorted[k];
@@ -321,17 +327,23 @@ SimAgentsReport run_sim_agents(const std::vector<Scenario>& all, const SimAgents
     } else if (s.road_graph.of_type(RoadType::kRoadEdge).empty()) {
       note.skipped = "no road edges (the map features are undefined)";
     } else {
-      const SceneObjects objects = scene_objects(s, c.start_step);
-      note.evaluated_rule = objects.rule;
-      note.evaluated = static_cast<int>(objects.evaluated.size());
-      note.simulated = static_cast<int>(objects.tracks.size());
-      if (objects.evaluated.empty()) note.skipped = "no scored object is valid at the start step";
-      const SignalFences fences(s);
-      note.signals_exact = fences.exact(), note.signals_by_position = fences.by_position();
-      note.signals_untied = fences.untied();
+      candidates.push_back(&s);
     }
-    if (note.skipped.empty()) scored.push_back(&s);
     report.notes.push_back(note);
+  }
+  std::vector<PreparedScene> prepared(candidates.size());
+  run_jobs(c.threads, candidates.size(), [&](std::size_t k) { prepared[k] = prepare_scene(*candidates[k], c); });
+  std::vector<const PreparedScene*> scored;
+  for (const PreparedScene& p : prepared) {
+    SceneNote& note = *std::find_if(report.notes.begin(), report.notes.end(),
+                                    [&](const SceneNote& n) { return n.scene == p.scene.name; });
+    note.evaluated_rule = p.objects.rule;
+    note.evaluated = static_cast<int>(p.objects.evaluated.size());
+    note.simulated = static_cast<int>(p.objects.tracks.size());
+    note.signals_exact = p.map->fences.exact(), note.signals_by_position = p.map->fences.by_position();
+    note.signals_untied = p.map->fences.untied();
+    if (p.objects.evaluated.empty()) note.skipped = "no scored object is valid at the start step";
+    else scored.push_back(&p);
   }
 
   report.rows.resize(c.controllers.size());
@@ -508,8 +520,7 @@ nlohmann::json table_json(const SimAgentsReport& r, const TableOptions& o) {
   return j;
 }
 
-std::string format_table(const SimAgentsReport& r, const TableOptions& o) {
-  const nlohmann::json t = table_json(r, o);
+std::string format_table(const SimAgentsReport& r, const nlohmann::json& t) {
   std::ostringstream out;
   int skipped = 0, all_vehicles = 0, exact = 0, by_position = 0, untied = 0;
   std::map<std::string, int> reasons;
@@ -532,7 +543,7 @@ std::string format_table(const SimAgentsReport& r, const TableOptions& o) {
   out << "  traffic lights: " << exact << " tied to their lane by id, " << by_position
       << " by stop-point position (the file's lane ids name no lane there), " << untied << " near no lane (ignored)\n";
   out << "  features in 2-D (the data has no heights); where they differ from Waymo's scorer: docs/sim_agents.md\n";
-  out << "  means over scenes [95% bootstrap interval, " << o.resamples << " resamples]\n\n";
+  out << "  means over scenes [95% bootstrap interval, " << t["bootstrap"]["resamples"].get<int>() << " resamples]\n\n";
 
   auto cell = [](const nlohmann::json& m, int precision) {
     std::ostringstream c;

@@ -82,8 +82,8 @@ struct TableOptions {
   std::uint64_t seed = 0;
   std::vector<std::string> compare_to;  // row labels; empty: constant_velocity and idm if present
 };
-std::string format_table(const SimAgentsReport& report, const TableOptions& options);
-// The same numbers as JSON (means and intervals per row).
 nlohmann::json table_json(const SimAgentsReport& report, const TableOptions& options);
+// The text table of what table_json computed for `report`.
+std::string format_table(const SimAgentsReport& report, const nlohmann::json& table);
 
 }  // namespace imapsim::apps::eval::sim_agents

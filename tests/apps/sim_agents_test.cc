@@ -287,10 +287,10 @@ TEST(SimAgentsEval, LogReplayIsMoreRealisticThanConstantVelocityOnRealScenes) {
     EXPECT_NEAR(log[k].min_ade_m, 0.0, 1e-9) << log[k].scene;
   }
   EXPECT_EQ(report.rows[0].rollouts_run, static_cast<long>(log.size()));  // deterministic: once per scene
-  const std::string table = format_table(report, {});
+  const std::string table = format_table(report, table_json(report, {}));
   EXPECT_NE(table.find("constant_velocity"), std::string::npos);
   EXPECT_NE(table.find("log_replay"), std::string::npos);
-  const BarChart chart = realism_chart(report, {});
+  const BarChart chart = realism_chart(report, table_json(report, {}));
   EXPECT_EQ(chart.series.size(), 2u);
   EXPECT_EQ(chart.categories.size(), 4u);
 }
@@ -311,7 +311,7 @@ TEST(SimAgentsEval, ShardsMergedEqualTheUnshardedTable) {
     return j.dump();
   };
   EXPECT_EQ(without_times(report_json(merged)), without_times(report_json(whole)));
-  EXPECT_EQ(format_table(merged, {}), format_table(whole, {}));
+  EXPECT_EQ(format_table(merged, table_json(merged, {})), format_table(whole, table_json(whole, {})));
   // A scene in two parts is an error.
   parts.push_back(parts.front());
   EXPECT_THROW(merge_reports(parts), Error);
