@@ -11,6 +11,7 @@
 #include "apps/progress_bar.h"
 #include "env/core/error.h"
 #include "env/env.h"
+#include "env/state_hash.h"
 #include "render/frame_outputs.h"
 #include "render/osmesa_renderer.h"
 #include "render/output_path.h"
@@ -25,6 +26,7 @@ struct RunOptions {
   bool seed_given = false;
   int steps = -1;
   std::string metrics_json;
+  std::string trace_json;
   std::string video;
   std::string frames_dir;
   std::string size = "512x512";
@@ -51,6 +53,7 @@ int run(const RunOptions& o) {
   if (o.steps > 0) config.episode_steps = o.steps;
   // Every output is checked before the episode runs, so no run fails at its end.
   if (!o.metrics_json.empty()) prepare_output_file(o.metrics_json, o.force);
+  if (!o.trace_json.empty()) prepare_output_file(o.trace_json, o.force);
   Env env(config);
   EpisodeRunner runner(env);
 
@@ -68,8 +71,17 @@ int run(const RunOptions& o) {
 
   const std::uint64_t seed = o.seed_given ? o.seed : config.seed;
   ProgressBar progress("episode", config.episode_steps);
+  // One line per state: its log step, the state's fingerprint and (after a step) the step
+  // result's, so two runs can be compared step by step (bit-identical iff all lines agree).
+  std::string trace;
   const EpisodeResult result = runner.run(seed, -1, [&](Env& e) {
     progress.update(static_cast<int>(e.history().size()) - 1);
+    if (!o.trace_json.empty()) {
+      const bool stepped = e.history().size() > 1;
+      trace += detail::concat(trace.empty() ? "" : ",\n", "  {\"step\": ", e.state().step, ", \"state\": \"",
+                              hash_hex(state_hash(e.state())), "\", \"result\": \"",
+                              stepped ? hash_hex(step_result_hash(runner.last_step())) : std::string(), "\"}");
+    }
     if (outputs) outputs->write(e.render(runner.overlays()));
   });
   progress.finish();
@@ -85,6 +97,11 @@ int run(const RunOptions& o) {
     out << metrics_json(result.metrics) << "\n";
     if (!out) IMAPSIM_FAIL(o.metrics_json, ": cannot write");
   }
+  if (!o.trace_json.empty()) {
+    std::ofstream out(o.trace_json);
+    out << "[\n" << trace << "\n]\n";
+    if (!out) IMAPSIM_FAIL(o.trace_json, ": cannot write");
+  }
   return 0;
 }
 
@@ -97,6 +114,8 @@ Handler register_run(CLI::App& sub) {
   sub.add_option("--seed", o->seed, "Episode seed (default: the scenario's)")->each([o](const std::string&) { o->seed_given = true; });
   sub.add_option("--steps", o->steps, "Episode length in steps (default: the scenario's)")->check(CLI::PositiveNumber);
   sub.add_option("--metrics-json", o->metrics_json, "Write the metrics as JSON to this file");
+  sub.add_option("--trace-json", o->trace_json,
+                 "Write per-step fingerprints (state and step result hashes) as JSON, to compare runs bit for bit");
   sub.add_option("--video", o->video, "Write the episode as an H.264 MP4 at the simulation rate");
   sub.add_option("--frames", o->frames_dir, "Write one PNG per step into this folder");
   sub.add_option("--size", o->size, "Frame size WxH (default 512x512)");

@@ -1,0 +1,20 @@
+#pragma once
+// 64-bit fingerprints of episode states and step results, for determinism checks: two runs are
+// bit-identical step by step when their fingerprints agree (FNV-1a over the exact bytes of
+// every double, flag and id, in a fixed order; no floating-point formatting involved).
+#include <cstdint>
+#include <string>
+
+#include "env/env.h"
+#include "env/env_state.h"
+
+namespace imapsim {
+
+std::uint64_t state_hash(const EnvState& state);
+// Observations, rewards, terminated/truncated flags and the infos' engine fields (not `extra`,
+// which carries wall-clock timings).
+std::uint64_t step_result_hash(const StepResult& result);
+// 16 lower-case hex digits.
+std::string hash_hex(std::uint64_t hash);
+
+}  // namespace imapsim
