@@ -20,3 +20,7 @@ target_link_libraries(imapsim PRIVATE imapsim_imap imapsim_sampp imapsim_planner
   imapsim_closed_loop_eval imapsim_planning_eval imapsim_sim_agents_eval nlohmann_json::nlohmann_json)
 imapsim_target_defaults(imapsim)
 imapsim_torch_pch(imapsim)
+# The subcommands that drive episodes, load and draw scenes include no LibTorch header
+# (controllers register through agents/imap/imap_registration.h and
+# planners/planner_registration.h), so they skip loading the LibTorch PCH.
+set_source_files_properties(main.cc cmd_run.cc cmd_validate.cc cmd_render.cc PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -54,7 +54,7 @@ int run(const RunOptions& o) {
   // Every output is checked before the episode runs, so no run fails at its end.
   if (!o.metrics_json.empty()) prepare_output_file(o.metrics_json, o.force);
   if (!o.trace_json.empty()) prepare_output_file(o.trace_json, o.force);
-  Env env(config);
+  Env env(load_scene_model(config));
   EpisodeRunner runner(env);
 
   std::unique_ptr<FrameOutputs> outputs;

@@ -5,9 +5,9 @@
 #include <map>
 #include <string>
 
-#include "agents/imap/imap_controller.h"
+#include "agents/imap/imap_registration.h"
 #include "apps/commands.h"
-#include "planners/planner_controller.h"
+#include "planners/planner_registration.h"
 #include "env/core/error.h"
 
 int main(int argc, char** argv) {

@@ -74,10 +74,11 @@ void BM_CoreStep(benchmark::State& state) {
   const DynamicsConfig dynamics;
   std::vector<Action> actions(n, Action{0.5, 0.05});
   EnvState a = log_state(s, 10), b;
+  std::vector<OrientedBox> boxes;
   for (auto _ : state) {
     if (a.step >= 89) a = log_state(s, 10);  // keep replayed agents inside their logs
     advance(s, replayed, a, actions, dynamics, b);
-    detect_collisions(s, checker, b);
+    detect_collisions(s, checker, b, boxes);
     std::swap(a, b);
     benchmark::DoNotOptimize(a.collision_pairs.data());
   }

@@ -32,6 +32,7 @@ struct DynamicsConfig {
   double max_accel_mps2 = 5.0;     // alpha in [-max, max]
   double max_yaw_rate_radps = 1.0; // r in [-max, max]
   double min_speed_mps = 0.0;      // no reversing: the logs never reverse
+  friend bool operator==(const DynamicsConfig&, const DynamicsConfig&) = default;
 };
 
 // Clips an action to the bounds; returns true when anything was clipped.

@@ -27,14 +27,13 @@
 #include "env/metrics.h"
 #include "env/observation.h"
 #include "env/scenario.h"
+#include "env/scene_model.h"
 #include "env/world_view.h"
 
 namespace imapsim {
 
-class CollisionChecker;
-class RangeSensor;
+struct StepWorkspace;
 
-using AgentId = std::int64_t;
 template <typename T>
 using AgentMap = std::map<AgentId, T>;  // ordered: iteration order is deterministic
 using Observation = std::vector<float>;
@@ -70,11 +69,14 @@ struct ResetOptions {
   double initial_position_noise_m = 0;  // Gaussian noise on simulated agents' start positions
 };
 
+// An episode of a SceneModel: the immutable compiled scene (shared with any other Env on it), the
+// history of EnvStates, this env's StepWorkspace and random engine. step() is the pure
+// evaluate_step (env/step.h) plus the API's checks and per-agent maps. The constructors do no
+// file I/O: load_scene_model(config) reads a scene file.
 class Env {
  public:
-  // Loads config.scene.
-  explicit Env(EnvConfig config);
-  // Uses an already loaded scene (config.scene is only a label then).
+  explicit Env(std::shared_ptr<const SceneModel> model);
+  // Compiles an already loaded scene (config.scene is only a label then).
   Env(EnvConfig config, Scenario scenario);
   ~Env();
   Env(Env&&) noexcept;
@@ -95,19 +97,20 @@ class Env {
   bool done() const;
   bool was_reset() const { return !history_.empty(); }
 
-  const EnvConfig& config() const { return config_; }
-  const Scenario& scenario() const { return *scenario_; }  // in the episode frame
+  const std::shared_ptr<const SceneModel>& model() const { return model_; }
+  const EnvConfig& config() const { return model_->config(); }
+  const Scenario& scenario() const { return model_->scenario(); }  // in the episode frame
   const EnvState& state() const;
   std::span<const EnvState> history() const { return history_; }
   WorldView view() const;
   // Track index of an agent id; Error naming the id when the scene has no such agent.
   int track_index(AgentId id) const;
   // Controller assigned to each track by the config (kLogReplay for background agents).
-  const std::vector<ControllerSpec>& assignment() const { return assignment_; }
-  const std::vector<std::uint8_t>& replayed() const { return replayed_; }
+  const std::vector<ControllerSpec>& assignment() const { return model_->assignment(); }
+  const std::vector<std::uint8_t>& replayed() const { return model_->replayed(); }
   // Indices of the "others" evaluation set (assigned by the agents.others rule or overrides).
-  const std::vector<int>& others() const { return others_; }
-  int ego_index() const { return scenario_->ego_index; }
+  const std::vector<int>& others() const { return model_->others(); }
+  int ego_index() const { return model_->ego_index(); }
   // The episode's random engine (seeded by reset); controllers draw their seeds from it.
   std::mt19937_64& rng() { return rng_; }
   std::uint64_t seed() const { return seed_; }
@@ -117,7 +120,7 @@ class Env {
   // Rendering (Gymnasium's render_mode "rgb_array" at the simulation rate). env/ draws through
   // the FrameRenderer interface; the caller supplies one (render/OsmesaRenderer).
   static constexpr const char* kRenderMode = "rgb_array";
-  double render_fps() const { return 1.0 / scenario_->dt_s; }
+  double render_fps() const { return 1.0 / model_->scenario().dt_s; }
   void set_renderer(std::unique_ptr<FrameRenderer> renderer);
   // The current state as a drawing (roles = controller names), episode time in seconds.
   SceneDrawing drawing() const;
@@ -127,33 +130,19 @@ class Env {
   RgbImage render(std::span<const TrajectoryOverlay> overlays);
 
  private:
-  void setup();
-  std::vector<AgentId> simulated_at(int step) const;
-  void observe(AgentId id, Observation& out) const;
+  void observe(AgentId id, Observation& out);
   double ego_nearest_distance() const;
   void update_lidar();
 
-  EnvConfig config_;
-  std::shared_ptr<const Scenario> scenario_;
-  std::unique_ptr<CollisionChecker> checker_;
-  std::unique_ptr<ObservationBuilder> observer_;
-  std::unique_ptr<RangeSensor> lidar_;  // only when observation.lidar_rays > 0
+  std::shared_ptr<const SceneModel> model_;
+  std::unique_ptr<StepWorkspace> workspace_;
   std::unique_ptr<FrameRenderer> renderer_;
-  std::vector<std::string> roles_;      // controller name per track, for drawings
-  BoxSpace observation_space_, action_space_;
-  std::vector<ControllerSpec> assignment_;
-  std::vector<std::uint8_t> replayed_;
-  std::vector<int> others_;
   std::vector<AgentId> possible_agents_, agents_;
-  std::map<AgentId, int> index_of_;
   std::vector<EnvState> history_;
   std::vector<double> ego_nearest_m_;
-  std::vector<LoggedPath> paths_;      // per track, progress reward
-  std::vector<double> path_progress_;  // per track, last progress
+  std::vector<Action> actions_;  // per track, this step's
   std::mt19937_64 rng_;
   std::uint64_t seed_ = 0;
-  int end_step_ = 0;
-  bool time_up_ = false;
   bool closed_ = false;
 };
 

@@ -26,6 +26,7 @@ struct ControllerSpec {
   // YAML's folder for specs read from a file; empty (the working directory) for specs built in
   // code from command-line options. See resolve_data_path.
   std::filesystem::path base_dir;
+  friend bool operator==(const ControllerSpec&, const ControllerSpec&) = default;
 };
 
 struct AgentAssignment {
@@ -35,6 +36,7 @@ struct AgentAssignment {
   double others_radius_m = 50.0;   // around the ego at the start step
   ControllerSpec rest{"log_replay", {}, {}};  // every remaining agent
   std::map<std::int64_t, ControllerSpec> overrides;  // by track id
+  friend bool operator==(const AgentAssignment&, const AgentAssignment&) = default;
 };
 
 // Per-step reward of each simulated agent = sum of weight * term.
@@ -44,11 +46,13 @@ struct RewardConfig {
   double offroad = -5.0;         // 1 while crossing a road edge
   double action_l2 = 0.0;        // accel^2 + yaw_rate^2 of the applied action
   double log_divergence = 0.0;   // metres from the logged position (where the log is valid)
+  friend bool operator==(const RewardConfig&, const RewardConfig&) = default;
 };
 
 struct TerminationConfig {
   bool on_collision = true;
   bool on_offroad = false;
+  friend bool operator==(const TerminationConfig&, const TerminationConfig&) = default;
 };
 
 struct EnvConfig {
@@ -72,6 +76,7 @@ struct EnvConfig {
                                     const std::string& source_name);
   // A config that log-replays every agent of a data file.
   static EnvConfig for_data_file(const std::string& scene);
+  friend bool operator==(const EnvConfig&, const EnvConfig&) = default;
 };
 
 // Whether a path names a scenario YAML (.yaml / .yml) rather than a data file: how the command

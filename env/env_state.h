@@ -1,6 +1,6 @@
 #pragma once
-// Everything that changes during an episode. The Scenario it refers to stays immutable; the
-// pure step (env/step.h) maps (Scenario, EnvState, actions) to the next EnvState.
+// Everything that changes during an episode. The SceneModel it refers to stays immutable; the
+// pure step (env/step.h) maps (SceneModel, EnvState, actions) to the next EnvState.
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -20,12 +20,18 @@ struct OrientedBox {
 
 struct EnvState {
   int step = 0;                         // absolute log step index of this state
+  int start_step = 0;                   // log step the episode started at
+  int end_step = 0;                     // log step at which the episode is truncated
   std::vector<AgentState> agents;       // one per Scenario track, same index
   std::vector<std::uint8_t> present;    // agent exists in the simulation now
   std::vector<std::uint8_t> collided;   // overlaps another present agent now
   std::vector<std::uint8_t> offroad;    // crosses a road edge now
   std::vector<std::pair<int, int>> collision_pairs;  // overlapping agents now, i < j, sorted
   std::vector<Action> actions;          // action (after clipping) that led to this state
+  // Episode bookkeeping, per track (empty in a bare log_state()):
+  std::vector<std::uint8_t> live;       // an API agent that has not terminated or been truncated
+  std::vector<double> progress_m;       // arc length along its logged path at this state
+  std::vector<int> path_hint;           // segment of that projection (where the next search starts)
 };
 
 }  // namespace imapsim

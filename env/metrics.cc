@@ -34,19 +34,19 @@ LoggedPath::LoggedPath(const Track& t, int first) {
   }
 }
 
-double LoggedPath::progress(Vec2 p) {
+double LoggedPath::progress(Vec2 p, int& hint) const {
   if (empty()) return 0.0;
   // A window around the last answer keeps this O(1) per step and stops a looping route from
   // jumping to a far part of the path that passes nearby.
   const int segments = static_cast<int>(points_.size()) - 1;
-  const int lo = std::max(0, hint_ - 10), hi = std::min(segments - 1, hint_ + 30);
+  const int lo = std::max(0, hint - 10), hi = std::min(segments - 1, hint + 30);
   double best_d = std::numeric_limits<double>::infinity(), best_arc = 0;
   for (int i = lo; i <= hi; ++i) {
     const Vec2 a = points_[i], d = points_[i + 1] - points_[i];
     const double len2 = d.dot(d);
     const double u = std::clamp((p - a).dot(d) / len2, 0.0, 1.0);
     const double dist = (p - (a + u * d)).norm();
-    if (dist < best_d) best_d = dist, best_arc = arc_[i] + u * std::sqrt(len2), hint_ = i;
+    if (dist < best_d) best_d = dist, best_arc = arc_[i] + u * std::sqrt(len2), hint = i;
   }
   return best_arc;
 }
@@ -114,10 +114,11 @@ EpisodeMetrics compute_metrics(const Scenario& s, std::span<const EnvState> hist
     LoggedPath path(ego, first.step);
     if (!path.empty()) {
       double progress = 0;
+      int hint = 0;
       int last_present = first.step;
       for (std::size_t k = 1; k < history.size(); ++k)
         if (history[k].present[sel.ego_index]) {
-          progress = path.progress(history[k].agents[sel.ego_index].position());
+          progress = path.progress(history[k].agents[sel.ego_index].position(), hint);
           last_present = history[k].step;
         }
       m.progress_ego_m = progress;

@@ -58,14 +58,15 @@ class LoggedPath {
  public:
   LoggedPath(const Track& track, int first_step);
   bool empty() const { return points_.size() < 2; }
-  // Arc length of the projection of p (searching near the previous answer first).
-  double progress(Vec2 p);
+  // Arc length of the projection of p, searched in a window around segment `hint` (the previous
+  // answer's segment, 0 at the start), which it updates. The hint is the caller's state, so one
+  // path serves many episodes at once.
+  double progress(Vec2 p, int& hint) const;
   double length_until(int step) const;  // logged arc length from first_step to step
  private:
   std::vector<Vec2> points_;
   std::vector<double> arc_;
   std::vector<int> steps_;
-  int hint_ = 0;
 };
 
 }  // namespace imapsim

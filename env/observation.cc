@@ -205,7 +205,7 @@ ObservationBuilder::ObservationBuilder(ObservationBuilder&&) noexcept = default;
 ObservationBuilder& ObservationBuilder::operator=(ObservationBuilder&&) noexcept = default;
 
 void ObservationBuilder::build(const EnvState& state, int index, std::span<const float> ranges,
-                               std::span<float> out) const {
+                               std::span<float> out, ObservationScratch& scratch) const {
   const ObservationConfig& c = config_;
   IMAPSIM_CHECK(static_cast<int>(out.size()) == c.size(), "observation buffer size");
   IMAPSIM_CHECK(static_cast<int>(ranges.size()) == c.lidar_rays, "range buffer size");
@@ -223,8 +223,8 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
   o[3 + static_cast<int>(tracks[index].type)] = 1.0f;
   o += kSelfFeatures;
 
-  // Nearest agents. thread_local scratch keeps the hot path free of allocations.
-  thread_local std::vector<std::pair<double, int>> near;
+  // Nearest agents.
+  std::vector<std::pair<double, int>>& near = scratch.near;
   near.clear();
   const double ar2 = c.agent_radius_m * c.agent_radius_m;
   for (int j = 0; j < static_cast<int>(state.agents.size()); ++j) {
@@ -258,7 +258,7 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
   o += c.max_agents * kAgentFeatures;
 
   // Road points within the radius; the nearest max_road_points when there are more.
-  thread_local std::vector<std::uint64_t> pts;
+  std::vector<std::uint64_t>& pts = scratch.road_points;
   roads_->nearest(me.position(), c.road_radius_m, c.max_road_points, pts);
   const auto rrf = static_cast<float>(c.road_radius_m);
   for (std::size_t n = 0; n < pts.size(); ++n) {

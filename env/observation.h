@@ -11,8 +11,10 @@
 //                                          direction to the next point), type one-hot(7), flag
 //   then lidar_rays                        ray-cast ranges in metres (optional)
 // Missing entries are all zero (flag 0). Values are clamped into the declared Box bounds.
+#include <cstdint>
 #include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "env/env_state.h"
@@ -35,6 +37,7 @@ struct ObservationConfig {
   int size() const {
     return kSelfFeatures + max_agents * kAgentFeatures + max_road_points * kRoadFeatures + lidar_rays;
   }
+  friend bool operator==(const ObservationConfig&, const ObservationConfig&) = default;
 };
 
 // A Gymnasium-style Box space of float32.
@@ -49,7 +52,15 @@ struct BoxSpace {
 BoxSpace observation_space(const ObservationConfig& config);
 BoxSpace action_space(const DynamicsConfig& dynamics);  // [accel, yaw rate]
 
-// Builds observations for one scene. Holds a grid index of road points built once.
+// Scratch space of ObservationBuilder::build, owned by the caller (one per thread) so that the
+// hot path allocates nothing and the builder stays immutable and shareable.
+struct ObservationScratch {
+  std::vector<std::pair<double, int>> near;  // (squared distance, agent index)
+  std::vector<std::uint64_t> road_points;
+};
+
+// Builds observations for one scene. Holds a grid index of road points built once; build() is
+// const and may run on several threads at once, each with its own scratch.
 class ObservationBuilder {
  public:
   ObservationBuilder(const Scenario& scenario, const ObservationConfig& config);
@@ -60,7 +71,8 @@ class ObservationBuilder {
   const ObservationConfig& config() const { return config_; }
   // Writes agent `index`'s observation; out.size() == config.size(). `ranges` holds
   // config.lidar_rays values (empty when lidar is off).
-  void build(const EnvState& state, int index, std::span<const float> ranges, std::span<float> out) const;
+  void build(const EnvState& state, int index, std::span<const float> ranges, std::span<float> out,
+             ObservationScratch& scratch) const;
 
  private:
   struct RoadIndex;

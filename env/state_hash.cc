@@ -50,6 +50,12 @@ std::uint64_t state_hash(const EnvState& s) {
   return h.get();
 }
 
+std::uint64_t observations_hash(const AgentMap<Observation>& observations) {
+  Fnv1a h;
+  for (const auto& [id, obs] : observations) h.value(id), h.values(obs);
+  return h.get();
+}
+
 std::uint64_t step_result_hash(const StepResult& r) {
   Fnv1a h;
   for (const auto& [id, obs] : r.observations) h.value(id), h.values(obs);

@@ -10,7 +10,12 @@
 
 namespace imapsim {
 
+// The simulated world: step, every agent's pose and speed, presence, collision and offroad flags,
+// collision pairs and applied actions. The episode bookkeeping (live flags, path progress) shows
+// in the step results' rewards and end flags.
 std::uint64_t state_hash(const EnvState& state);
+// Every observation's floats, by agent id.
+std::uint64_t observations_hash(const AgentMap<Observation>& observations);
 // Observations, rewards, terminated/truncated flags and the infos' engine fields (not `extra`,
 // which carries wall-clock timings).
 std::uint64_t step_result_hash(const StepResult& result);

@@ -1,7 +1,11 @@
 #include "env/step.h"
 
+#include <cmath>
+
 #include "env/collision/collision_checker.h"
 #include "env/core/error.h"
+#include "env/scene_model.h"
+#include "env/step_workspace.h"
 
 namespace imapsim {
 
@@ -15,6 +19,8 @@ EnvState log_state(const Scenario& s, int step) {
   const std::size_t n = s.tracks.size();
   EnvState state;
   state.step = step;
+  state.start_step = step;
+  state.end_step = s.num_steps - 1;
   state.agents.resize(n);
   state.present.assign(n, 0);
   state.collided.assign(n, 0);
@@ -60,9 +66,9 @@ void advance(const Scenario& s, std::span<const std::uint8_t> replayed, const En
   }
 }
 
-void detect_collisions(const Scenario& s, CollisionChecker& checker, EnvState& state) {
+void detect_collisions(const Scenario& s, CollisionChecker& checker, EnvState& state,
+                       std::vector<OrientedBox>& boxes) {
   const std::size_t n = s.tracks.size();
-  thread_local std::vector<OrientedBox> boxes;
   boxes.resize(n);
   for (std::size_t i = 0; i < n; ++i)
     if (state.present[i]) boxes[i] = agent_box(s, static_cast<int>(i), state.agents[i]);
@@ -72,6 +78,109 @@ void detect_collisions(const Scenario& s, CollisionChecker& checker, EnvState& s
   for (const auto& [a, b] : state.collision_pairs) state.collided[a] = state.collided[b] = 1;
   state.offroad.assign(n, 0);
   checker.offroad(state.offroad);
+}
+
+const char* end_reason_name(EndReason reason) {
+  switch (reason) {
+    case EndReason::kNone: return "";
+    case EndReason::kCollision: return "collision";
+    case EndReason::kOffroad: return "offroad";
+    case EndReason::kTimeLimit: return "time_limit";
+    case EndReason::kLogEnd: return "log_end";
+  }
+  return "";
+}
+
+EnvState initial_state(const SceneModel& model, int start, double position_noise_m, std::mt19937_64& rng,
+                       StepWorkspace& ws) {
+  const Scenario& s = model.scenario();
+  if (start < 0 || start >= s.num_steps - 1)
+    IMAPSIM_FAIL(s.source, ": start_step ", start, " is outside the log (", s.num_steps, " steps)");
+  if (!std::isfinite(position_noise_m) || position_noise_m < 0)
+    IMAPSIM_FAIL("reset: initial_position_noise_m must be finite and >= 0, got ", position_noise_m);
+  const std::vector<std::uint8_t>& replayed = model.replayed();
+  const int n = model.num_tracks();
+
+  EnvState st = log_state(s, start);
+  st.end_step = std::min(start + model.config().episode_steps, s.num_steps - 1);
+  st.live.assign(n, 0);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int i = 0; i < n; ++i) {
+    if (replayed[i] || !st.present[i]) continue;
+    st.live[i] = 1;
+    if (position_noise_m > 0) {
+      st.agents[i].x_m += position_noise_m * noise(rng);
+      st.agents[i].y_m += position_noise_m * noise(rng);
+    }
+  }
+  detect_collisions(s, ws.checker, st, ws.boxes);
+  const std::vector<LoggedPath>& paths = model.paths_from(start);
+  st.progress_m.assign(n, 0.0);
+  st.path_hint.assign(n, 0);
+  for (int i = 0; i < n; ++i)
+    if (st.live[i]) st.progress_m[i] = paths[i].progress(st.agents[i].position(), st.path_hint[i]);
+  return st;
+}
+
+StepOutcome evaluate_step(const SceneModel& model, const EnvState& state, std::span<const Action> actions,
+                          StepWorkspace& ws) {
+  const Scenario& s = model.scenario();
+  const EnvConfig& config = model.config();
+  const std::vector<std::uint8_t>& replayed = model.replayed();
+  const int n = model.num_tracks();
+  IMAPSIM_CHECK(static_cast<int>(actions.size()) == n && static_cast<int>(state.live.size()) == n,
+                "evaluate_step: ", actions.size(), " actions and ", state.live.size(), " live flags for ", n,
+                " tracks (start episodes with initial_state)");
+
+  StepOutcome out;
+  ws.applied.assign(n, Action{});
+  out.clipped.assign(n, 0);
+  for (int i = 0; i < n; ++i) {
+    if (!state.live[i]) continue;
+    ws.applied[i] = actions[i];
+    out.clipped[i] = clip_action(ws.applied[i], config.dynamics);
+  }
+
+  EnvState& next = out.next;
+  advance(s, replayed, state, ws.applied, config.dynamics, next);
+  // Finished agents leave the world: everyone that is not live and not replayed.
+  for (int i = 0; i < n; ++i)
+    if (!replayed[i] && !state.live[i]) next.present[i] = 0;
+  detect_collisions(s, ws.checker, next, ws.boxes);
+  next.start_step = state.start_step;
+  next.end_step = state.end_step;
+  next.live = state.live;
+  next.progress_m = state.progress_m;
+  next.path_hint = state.path_hint;
+  out.time_up = next.step >= next.end_step;
+  const bool log_end = out.time_up && next.end_step == s.num_steps - 1 &&
+                       next.end_step < state.start_step + config.episode_steps;
+
+  const std::vector<LoggedPath>& paths = model.paths_from(state.start_step);
+  const RewardConfig& w = config.rewards;
+  out.rewards.assign(n, 0.0);
+  out.end_reasons.assign(n, EndReason::kNone);
+  for (int i = 0; i < n; ++i) {
+    if (!state.live[i]) continue;
+    const Track& t = s.tracks[i];
+    const AgentState& a = next.agents[i];
+    const Action& u = ws.applied[i];
+    const double progress = paths[i].progress(a.position(), next.path_hint[i]);
+    double reward = w.progress * (progress - state.progress_m[i]);
+    next.progress_m[i] = progress;
+    reward += w.collision * next.collided[i] + w.offroad * next.offroad[i];
+    reward += w.action_l2 * (u.accel_mps2 * u.accel_mps2 + u.yaw_rate_radps * u.yaw_rate_radps);
+    if (w.log_divergence != 0 && t.valid_at(next.step)) reward += w.log_divergence * (a.position() - t.position_m[next.step]).norm();
+    out.rewards[i] = reward;
+
+    const bool collided = next.collided[i], offroad = next.offroad[i];
+    const bool term = (config.termination.on_collision && collided) || (config.termination.on_offroad && offroad);
+    EndReason& reason = out.end_reasons[i];
+    if (term) reason = collided && config.termination.on_collision ? EndReason::kCollision : EndReason::kOffroad;
+    else if (out.time_up) reason = log_end ? EndReason::kLogEnd : EndReason::kTimeLimit;
+    if (reason != EndReason::kNone) next.live[i] = 0;
+  }
+  return out;
 }
 
 }  // namespace imapsim

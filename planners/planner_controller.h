@@ -28,6 +28,7 @@
 #include "agents/imap/model_io.h"
 #include "agents/sampp/sampp.h"
 #include "planners/planner.h"
+#include "planners/planner_registration.h"
 #include "planners/planning_scene_builder.h"
 
 namespace imapsim {
@@ -35,9 +36,6 @@ struct ControllerParams;
 }
 
 namespace imapsim::planners {
-
-// Adds ilf_mpc, ibr_mpc and mpc to the controller registry. Idempotent, thread-safe.
-void register_planner_controllers();
 
 enum class ReferenceKind { kNone, kRoute, kLane };
 enum class HeadingTarget { kNone, kReference };

@@ -51,6 +51,7 @@
 
 #include "agents/controller.h"
 #include "agents/imap/featurize.h"
+#include "agents/imap/imap_registration.h"
 #include "agents/imap/model_io.h"
 
 namespace imapsim {
@@ -58,10 +59,6 @@ struct ControllerParams;
 }
 
 namespace imapsim::imap {
-
-// Adds "imap" to the controller registry (agents/registry.h). Idempotent and thread-safe, so
-// both the app and tests may call it.
-void register_imap_controller();
 
 // load_model through a process-wide cache keyed by the canonical path, modification time and
 // size (so a file rewritten by a training job is read again). Thread-safe. The returned net is

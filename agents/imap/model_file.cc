@@ -4,6 +4,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "env/core/error.h"
 
 namespace imapsim::imap {
@@ -70,11 +72,13 @@ std::string finish_header_json(json header, const std::string& record_json) {
 
 ModelHeaderReader::ModelHeaderReader(const std::string& text, std::string where) : where_(std::move(where)) {
   try {
-    j_ = json::parse(text);
+    doc_ = std::make_unique<json>(json::parse(text));
   } catch (const json::exception& e) {
     IMAPSIM_FAIL(where_, ": model header is not JSON: ", e.what());
   }
 }
+
+ModelHeaderReader::~ModelHeaderReader() = default;
 
 template <class T>
 void ModelHeaderReader::read(const json& o, const char* key, const std::string& prefix, T& out) const {
@@ -97,13 +101,13 @@ void ModelHeaderReader::read(const json& o, const char* key, const std::string& 
 }
 
 const json& ModelHeaderReader::object(const char* key) const {
-  if (!j_.is_object() || !j_.contains(key)) IMAPSIM_FAIL(where_, ": model header lacks '", key, "'");
-  return j_.at(key);
+  if (!(*doc_).is_object() || !(*doc_).contains(key)) IMAPSIM_FAIL(where_, ": model header lacks '", key, "'");
+  return (*doc_).at(key);
 }
 
-void ModelHeaderReader::need(const char* key, int& out) const { read(j_, key, "", out); }
-void ModelHeaderReader::need(const char* key, double& out) const { read(j_, key, "", out); }
-void ModelHeaderReader::need(const char* key, std::string& out) const { read(j_, key, "", out); }
+void ModelHeaderReader::need(const char* key, int& out) const { read((*doc_), key, "", out); }
+void ModelHeaderReader::need(const char* key, double& out) const { read((*doc_), key, "", out); }
+void ModelHeaderReader::need(const char* key, std::string& out) const { read((*doc_), key, "", out); }
 void ModelHeaderReader::need(const char* obj, const char* key, int& out) const {
   read(object(obj), key, std::string(obj) + ".", out);
 }
@@ -111,9 +115,9 @@ void ModelHeaderReader::need(const char* obj, const char* key, double& out) cons
   read(object(obj), key, std::string(obj) + ".", out);
 }
 
-bool ModelHeaderReader::has(const char* key) const { return j_.is_object() && j_.contains(key); }
+bool ModelHeaderReader::has(const char* key) const { return (*doc_).is_object() && (*doc_).contains(key); }
 bool ModelHeaderReader::has(const char* obj, const char* key) const {
-  return has(obj) && j_.at(obj).is_object() && j_.at(obj).contains(key);
+  return has(obj) && (*doc_).at(obj).is_object() && (*doc_).at(obj).contains(key);
 }
 
 void ModelHeaderReader::need_format(const char* expected) const {
@@ -130,7 +134,7 @@ void ModelHeaderReader::window(WindowConfig* w) const {
   need("window", "map_radius_m", w->map_radius_m);
   w->map_selection = MapSelection::kCentre;  // models written before the field existed
   if (has("window", "map_selection")) {
-    const json& v = j_.at("window").at("map_selection");
+    const json& v = (*doc_).at("window").at("map_selection");
     const auto m = v.is_string() ? parse_map_selection(v.get<std::string>()) : std::nullopt;
     if (!m) IMAPSIM_FAIL(where_, ": model header 'window.map_selection' is not \"centre\" or \"agents\": ", v.dump());
     w->map_selection = *m;
@@ -138,7 +142,7 @@ void ModelHeaderReader::window(WindowConfig* w) const {
 }
 
 std::string ModelHeaderReader::record() const {
-  return j_.is_object() && j_.contains("record") ? j_.at("record").dump() : "{}";
+  return (*doc_).is_object() && (*doc_).contains("record") ? (*doc_).at("record").dump() : "{}";
 }
 
 }  // namespace imapsim::imap

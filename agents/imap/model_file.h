@@ -9,9 +9,10 @@
 // object, and typed header fields whose errors name the file and the field. The format tags and
 // the model fields stay with each model's own reader and writer.
 #include <filesystem>
+#include <memory>
 #include <string>
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <torch/torch.h>
 
 #include "agents/imap/dataset.h"
@@ -47,6 +48,7 @@ class ModelHeaderReader {
  public:
   // Throws Error when `text` is not JSON.
   ModelHeaderReader(const std::string& text, std::string where);
+  ~ModelHeaderReader();
 
   // Top-level field `key`; an int must be a JSON integer, a double a number, a string a string.
   void need(const char* key, int& out) const;
@@ -67,7 +69,6 @@ class ModelHeaderReader {
   // The "record" object as JSON text, "{}" when absent.
   std::string record() const;
 
-  const nlohmann::json& document() const { return j_; }
   const std::string& where() const { return where_; }
 
  private:
@@ -75,7 +76,7 @@ class ModelHeaderReader {
   void read(const nlohmann::json& object, const char* key, const std::string& prefix, T& out) const;
   const nlohmann::json& object(const char* key) const;
 
-  nlohmann::json j_;
+  std::unique_ptr<nlohmann::json> doc_;  // the parsed header (only model_file.cc sees its type)
   std::string where_;
 };
 

@@ -79,7 +79,7 @@ EpisodeOutcome run_episode(const PlanningEvalConfig& c, const std::string& yaml,
   out.scenario = env.name.empty() ? yaml : env.name;
   out.planner = planner, out.world = world, out.seed = seed, out.adversarial_control = control;
 
-  Env e(env);
+  Env e(load_scene_model(env));
   EpisodeRunner runner(e);
   runner.reset(seed);
   const int ego_index = e.ego_index();

@@ -218,7 +218,7 @@ bool clearly_apart(const Footprint& a, const Footprint& b) {
 
 }  // namespace
 
-struct CollisionChecker::Impl {
+struct RoadEdgeGeometry::Impl {
   // Static road-edge segments (not registered anywhere: narrow phase only) and the chunks of
   // up to kSegmentsPerChunk consecutive segments whose AABBs the static manager holds.
   std::vector<std::unique_ptr<TightObject>> edge_objects;
@@ -227,31 +227,13 @@ struct CollisionChecker::Impl {
   std::vector<std::pair<int, int>> chunk_segments;  // [first, last) into edge_objects
   BroadPhase edge_manager;
 
-  // Agents: one object per agent index; only present ones are registered in agent_manager.
-  std::vector<std::unique_ptr<TightObject>> agent_objects;
-  std::vector<std::shared_ptr<fcl::Boxd>> agent_shapes;
-  std::vector<Footprint> agent_footprints;
-  std::vector<std::uint8_t> present;
-  std::vector<std::uint8_t> registered;  // per agent object: in agent_manager now
-  BroadPhase agent_manager;
-
-  mutable NarrowPhase narrow;
-
-  const fcl::CollisionObjectd& agent(int i, const char* what) const {
-    IMAPSIM_CHECK(i >= 0 && i < static_cast<int>(present.size()), what, ": agent ", i,
-                  " out of range [0, ", present.size(), ")");
-    IMAPSIM_CHECK(present[i], what, ": agent ", i, " is not present");
-    return *agent_objects[i];
-  }
+  // FCL's tree-vs-tree collide() takes the other manager by non-const pointer but only reads
+  // it (it walks both trees), which is what lets checkers share one geometry.
+  BroadPhase* manager() const { return const_cast<BroadPhase*>(&edge_manager); }
 };
 
-CollisionChecker::CollisionChecker(const RoadGraph& roads) : impl_(std::make_unique<Impl>()) {
+RoadEdgeGeometry::RoadEdgeGeometry(const RoadGraph& roads) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  // FCL re-inserts 10 leaves per update() by default to keep the tree balanced; that was half
-  // of update()'s cost at 36 agents, and 2 keeps the traversals as fast (measured with
-  // callgrind on a WOMD scene: 34k instead of 39k instructions per step for update + pairs +
-  // offroad).
-  m.agent_manager.tree_incremental_balance_pass = 2;
   for (int index : roads.of_type(RoadType::kRoadEdge)) {
     const auto& points = roads.polylines()[index].points_m;
     int chunk_first = static_cast<int>(m.edge_objects.size());
@@ -302,14 +284,54 @@ CollisionChecker::CollisionChecker(const RoadGraph& roads) : impl_(std::make_uni
   m.edge_manager.setup();
 }
 
+RoadEdgeGeometry::~RoadEdgeGeometry() = default;
+
+int RoadEdgeGeometry::num_segments() const { return static_cast<int>(impl_->edge_objects.size()); }
+
+struct CollisionChecker::Impl {
+  std::shared_ptr<const RoadEdgeGeometry> road_edges;
+  const RoadEdgeGeometry::Impl* edges = nullptr;  // road_edges' internals
+
+  // Agents: one object per agent index; only present ones are registered in agent_manager.
+  std::vector<std::unique_ptr<TightObject>> agent_objects;
+  std::vector<std::shared_ptr<fcl::Boxd>> agent_shapes;
+  std::vector<Footprint> agent_footprints;
+  std::vector<std::uint8_t> present;
+  std::vector<std::uint8_t> registered;  // per agent object: in agent_manager now
+  BroadPhase agent_manager;
+
+  mutable NarrowPhase narrow;
+
+  const fcl::CollisionObjectd& agent(int i, const char* what) const {
+    IMAPSIM_CHECK(i >= 0 && i < static_cast<int>(present.size()), what, ": agent ", i,
+                  " out of range [0, ", present.size(), ")");
+    IMAPSIM_CHECK(present[i], what, ": agent ", i, " is not present");
+    return *agent_objects[i];
+  }
+};
+
+CollisionChecker::CollisionChecker(std::shared_ptr<const RoadEdgeGeometry> road_edges)
+    : impl_(std::make_unique<Impl>()) {
+  IMAPSIM_CHECK(road_edges != nullptr, "CollisionChecker: no road-edge geometry");
+  Impl& m = *impl_;
+  m.road_edges = std::move(road_edges);
+  m.edges = m.road_edges->impl_.get();
+  // FCL re-inserts 10 leaves per update() by default to keep the tree balanced; that was half
+  // of update()'s cost at 36 agents, and 2 keeps the traversals as fast (measured with
+  // callgrind on a WOMD scene: 34k instead of 39k instructions per step for update + pairs +
+  // offroad).
+  m.agent_manager.tree_incremental_balance_pass = 2;
+}
+
+CollisionChecker::CollisionChecker(const RoadGraph& roads)
+    : CollisionChecker(std::make_shared<const RoadEdgeGeometry>(roads)) {}
+
 CollisionChecker::~CollisionChecker() = default;
 CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
 CollisionChecker& CollisionChecker::operator=(CollisionChecker&&) noexcept = default;
 
 int CollisionChecker::num_agents() const { return static_cast<int>(impl_->present.size()); }
-int CollisionChecker::num_road_edge_segments() const {
-  return static_cast<int>(impl_->edge_objects.size());
-}
+int CollisionChecker::num_road_edge_segments() const { return impl_->road_edges->num_segments(); }
 
 void CollisionChecker::update(std::span<const OrientedBox> boxes, std::span<const std::uint8_t> present) {
   IMAPSIM_CHECK(boxes.size() == present.size(), "CollisionChecker::update: ", boxes.size(),
@@ -478,11 +500,12 @@ void CollisionChecker::offroad(std::span<std::uint8_t> out) const {
   IMAPSIM_CHECK(out.size() == impl_->present.size(), "CollisionChecker::offroad: output has ",
                 out.size(), " slots for ", impl_->present.size(), " agents");
   std::fill(out.begin(), out.end(), std::uint8_t{0});
-  if (impl_->edge_objects.empty()) return;
+  const RoadEdgeGeometry::Impl& edges = *impl_->edges;
+  if (edges.edge_objects.empty()) return;
   OffroadData data{&impl_->agent_objects, &impl_->agent_footprints,
-                   {&impl_->edge_objects, &impl_->edge_footprints, &impl_->chunk_segments},
+                   {&edges.edge_objects, &edges.edge_footprints, &edges.chunk_segments},
                    &impl_->narrow, out};
-  impl_->agent_manager.collide(&impl_->edge_manager, &data, offroad_callback);
+  impl_->agent_manager.collide(edges.manager(), &data, offroad_callback);
 }
 
 double CollisionChecker::distance(int a, int b) const {
@@ -508,10 +531,11 @@ void CollisionChecker::nearest_agent_distance(std::span<double> out) const {
 double CollisionChecker::road_edge_distance(int agent) const {
   const Impl& m = *impl_;
   m.agent(agent, "CollisionChecker::road_edge_distance");  // checks the index
-  if (m.edge_objects.empty()) return kInf;
+  const RoadEdgeGeometry::Impl& edges = *m.edges;
+  if (edges.edge_objects.empty()) return kInf;
   EdgeDistanceData data{&m.narrow, m.agent_objects[agent].get(), m.agent_footprints[agent],
-                        {&m.edge_objects, &m.edge_footprints, &m.chunk_segments}, kInf};
-  m.edge_manager.distance(m.agent_objects[agent].get(), &data, edge_distance_callback);
+                        {&edges.edge_objects, &edges.edge_footprints, &edges.chunk_segments}, kInf};
+  edges.edge_manager.distance(m.agent_objects[agent].get(), &data, edge_distance_callback);
   if (data.best <= 0.0) return 0.0;
   // Distances are to the thin rectangle's surface; adding half its thickness makes them
   // exact beside a segment (off the polyline's ends they err by at most that half).

@@ -34,14 +34,35 @@ bool boxes_overlap(const OrientedBox& a, const OrientedBox& b);
 // Signed distance between the boxes: gap when apart, -penetration depth when overlapping.
 double box_distance(const OrientedBox& a, const OrientedBox& b);
 
-// Collision state of one scene. The road-edge geometry is built once in the constructor;
-// agent boxes are replaced every step by update(). Queries are deterministic: the same
-// boxes give the same results, independent of the history of updates. Const queries share
-// internal scratch space: one checker must not be queried from two threads at once.
+// The static road-edge geometry of one scene: one thin box per kRoadEdge segment and their
+// broad-phase tree, built once. Immutable after construction, so any number of checkers (one
+// per environment or thread) can share it and query it at the same time.
+class RoadEdgeGeometry {
+ public:
+  // Builds the geometry from the graph's kRoadEdge polylines (the graph is not referenced
+  // afterwards). Zero-length segments are skipped.
+  explicit RoadEdgeGeometry(const RoadGraph& roads);
+  ~RoadEdgeGeometry();
+  RoadEdgeGeometry(const RoadEdgeGeometry&) = delete;
+  RoadEdgeGeometry& operator=(const RoadEdgeGeometry&) = delete;
+
+  int num_segments() const;
+
+ private:
+  friend class CollisionChecker;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Collision state of one scene: a shared RoadEdgeGeometry and this checker's agent boxes,
+// replaced every step by update(). Queries are deterministic: the same boxes give the same
+// results, independent of the history of updates. Const queries share this checker's scratch
+// space: one checker must not be queried from two threads at once (use one per thread; they
+// can share the road edges).
 class CollisionChecker {
  public:
-  // Builds the static road-edge geometry from the graph's kRoadEdge polylines (the graph
-  // is not referenced afterwards). Zero-length segments are skipped.
+  explicit CollisionChecker(std::shared_ptr<const RoadEdgeGeometry> road_edges);
+  // Builds its own RoadEdgeGeometry from the graph.
   explicit CollisionChecker(const RoadGraph& roads);
   ~CollisionChecker();
   CollisionChecker(CollisionChecker&&) noexcept;

@@ -1,12 +1,14 @@
 // Box2D 2.4 behind RangeSensor. The only file that sees Box2D types.
 //
-// One b2World holds a static body with one two-sided b2EdgeShape per road-edge segment
-// (chain shapes would make one-sided edges, invisible from behind) and one kinematic body per
-// agent index with a box fixture. b2World::RayCast walks the broad-phase dynamic tree and the
-// callback keeps the closest fixture by clipping the ray. Bodies are only moved with
+// Two b2Worlds: the shared RoadEdgeRays world holds a static body with one two-sided
+// b2EdgeShape per road-edge segment (chain shapes would make one-sided edges, invisible from
+// behind); each sensor's own world holds one kinematic body per agent index with a box fixture.
+// A ray is cast in the road world, then in the agent world with the same callback, which keeps
+// the closest fixture by clipping the ray (b2World::RayCast is const and keeps its traversal
+// stack per call, so sensors share the road world across threads). Bodies are only moved with
 // SetTransform, never simulated; world.Step(0, 0, 0) after each update() flushes the
-// broad-phase move buffer, which SetTransform fills and only a step empties (kinematic and
-// static bodies never make contacts, so that step does no other work).
+// broad-phase move buffer, which SetTransform fills and only a step empties (kinematic bodies
+// never make contacts, so that step does no other work).
 #include "env/sensors/range_sensor.h"
 
 #include <box2d/box2d.h>
@@ -33,6 +35,8 @@ class ClosestHit final : public b2RayCastCallback {
   float ReportFixture(b2Fixture* fixture, const b2Vec2&, const b2Vec2&, float fraction) override {
     const std::uintptr_t tag = fixture->GetUserData().pointer;
     if (has_self_ && tag == self_tag_) return -1.0f;  // filter: continue as if not there
+    // Farther than the closest hit of an earlier world's cast: keep that one, clip to it.
+    if (hit_ && fraction > fraction_) return fraction_;
     fraction_ = fraction;
     tag_ = tag;
     hit_ = true;
@@ -56,33 +60,11 @@ class ClosestHit final : public b2RayCastCallback {
 
 }  // namespace
 
-struct RangeSensor::Impl {
+struct RoadEdgeRays::Impl {
   b2World world{b2Vec2(0.0f, 0.0f)};
-  std::vector<b2Body*> agent_bodies;
-  std::vector<b2Fixture*> agent_fixtures;  // nullptr while the agent has no box
-  std::vector<b2Vec2> agent_half_extents;
-  std::vector<double> angles_rad;
 };
 
-RangeSensor::RangeSensor(const RoadGraph& roads, const RangeSensorConfig& config)
-    : config_(config), impl_(std::make_unique<Impl>()) {
-  if (config.num_rays < 1) IMAPSIM_FAIL("range sensor: num_rays must be >= 1, got ", config.num_rays);
-  if (!(config.fov_rad > 0.0) || !std::isfinite(config.fov_rad))
-    IMAPSIM_FAIL("range sensor: fov_rad must be positive and finite, got ", config.fov_rad);
-  if (!(config.max_range_m > 0.0) || !std::isfinite(config.max_range_m))
-    IMAPSIM_FAIL("range sensor: max_range_m must be positive and finite, got ", config.max_range_m);
-
-  const int n = config.num_rays;
-  impl_->angles_rad.resize(n);
-  const bool full_circle = config.fov_rad >= kTwoPi;
-  for (int k = 0; k < n; ++k) {
-    if (full_circle)
-      impl_->angles_rad[k] = k * kTwoPi / n;
-    else
-      impl_->angles_rad[k] = n == 1 ? 0.0 : -0.5 * config.fov_rad + k * config.fov_rad / (n - 1);
-  }
-
-  if (!config.see_road_edges) return;
+RoadEdgeRays::RoadEdgeRays(const RoadGraph& roads) : impl_(std::make_unique<Impl>()) {
   b2BodyDef def;
   def.type = b2_staticBody;
   b2Body* edges = impl_->world.CreateBody(&def);
@@ -101,6 +83,42 @@ RangeSensor::RangeSensor(const RoadGraph& roads, const RangeSensorConfig& config
     }
   }
 }
+
+RoadEdgeRays::~RoadEdgeRays() = default;
+
+struct RangeSensor::Impl {
+  std::shared_ptr<const RoadEdgeRays> roads;  // null when road edges are not seen
+  b2World world{b2Vec2(0.0f, 0.0f)};          // the agents
+  std::vector<b2Body*> agent_bodies;
+  std::vector<b2Fixture*> agent_fixtures;  // nullptr while the agent has no box
+  std::vector<b2Vec2> agent_half_extents;
+  std::vector<double> angles_rad;
+};
+
+RangeSensor::RangeSensor(std::shared_ptr<const RoadEdgeRays> roads, const RangeSensorConfig& config)
+    : config_(config), impl_(std::make_unique<Impl>()) {
+  if (config.num_rays < 1) IMAPSIM_FAIL("range sensor: num_rays must be >= 1, got ", config.num_rays);
+  if (!(config.fov_rad > 0.0) || !std::isfinite(config.fov_rad))
+    IMAPSIM_FAIL("range sensor: fov_rad must be positive and finite, got ", config.fov_rad);
+  if (!(config.max_range_m > 0.0) || !std::isfinite(config.max_range_m))
+    IMAPSIM_FAIL("range sensor: max_range_m must be positive and finite, got ", config.max_range_m);
+  if (roads == nullptr && config.see_road_edges)
+    IMAPSIM_FAIL("range sensor: see_road_edges is on but no road edges were given");
+
+  const int n = config.num_rays;
+  impl_->angles_rad.resize(n);
+  const bool full_circle = config.fov_rad >= kTwoPi;
+  for (int k = 0; k < n; ++k) {
+    if (full_circle)
+      impl_->angles_rad[k] = k * kTwoPi / n;
+    else
+      impl_->angles_rad[k] = n == 1 ? 0.0 : -0.5 * config.fov_rad + k * config.fov_rad / (n - 1);
+  }
+  if (config.see_road_edges) impl_->roads = std::move(roads);
+}
+
+RangeSensor::RangeSensor(const RoadGraph& roads, const RangeSensorConfig& config)
+    : RangeSensor(config.see_road_edges ? std::make_shared<const RoadEdgeRays>(roads) : nullptr, config) {}
 
 RangeSensor::~RangeSensor() = default;
 RangeSensor::RangeSensor(RangeSensor&&) noexcept = default;
@@ -169,6 +187,7 @@ void RangeSensor::scan(Vec2 origin_m, double heading_rad, int self_agent, std::s
     const b2Vec2 to(static_cast<float>(origin_m.x + config_.max_range_m * std::cos(angle)),
                     static_cast<float>(origin_m.y + config_.max_range_m * std::sin(angle)));
     ClosestHit callback(self_agent);
+    if (impl_->roads) impl_->roads->impl_->world.RayCast(&callback, from, to);
     impl_->world.RayCast(&callback, from, to);
     ranges_m[k] = callback.hit() ? static_cast<double>(callback.fraction()) * config_.max_range_m
                                  : config_.max_range_m;

@@ -36,13 +36,31 @@ struct RayHit {
   int index = -1;  // polyline index in the RoadGraph (kRoadEdge) or agent index (kAgent)
 };
 
-// One sensor per scene. scan() only reads (Box2D's world ray cast keeps its traversal stack
-// per call); update() must not run while another thread scans.
+// The static road-edge shapes of one scene (a Box2D world of two-sided edges), built once from
+// the graph's kRoadEdge polylines (the graph is not referenced afterwards). Immutable: any
+// number of sensors, on any threads, cast rays against it at once.
+class RoadEdgeRays {
+ public:
+  explicit RoadEdgeRays(const RoadGraph& roads);
+  ~RoadEdgeRays();
+  RoadEdgeRays(const RoadEdgeRays&) = delete;
+  RoadEdgeRays& operator=(const RoadEdgeRays&) = delete;
+
+ private:
+  friend class RangeSensor;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One sensor per episode (or thread): shared road edges plus its own agent boxes. scan() only
+// reads (Box2D's world ray cast keeps its traversal stack per call); update() must not run while
+// another thread scans this sensor.
 class RangeSensor {
  public:
-  // Builds the static road-edge shapes from the graph's kRoadEdge polylines (the graph is not
-  // referenced afterwards). Throws Error for a config with num_rays < 1, fov_rad <= 0 or
-  // max_range_m <= 0 (non-finite included), naming the field and value.
+  // Throws Error for a config with num_rays < 1, fov_rad <= 0 or max_range_m <= 0 (non-finite
+  // included), naming the field and value. `roads` may be null when config.see_road_edges is off.
+  RangeSensor(std::shared_ptr<const RoadEdgeRays> roads, const RangeSensorConfig& config);
+  // Builds its own RoadEdgeRays from the graph (when it sees road edges).
   RangeSensor(const RoadGraph& roads, const RangeSensorConfig& config);
   ~RangeSensor();
   RangeSensor(RangeSensor&&) noexcept;

@@ -46,6 +46,8 @@ class VectorEnv:
         self.max_agents = self._envs.max_agents
         self.obs_dim = self._envs.obs_dim
         self.threads = self._envs.threads
+        # Envs of equal configs share one compiled scene (C++ SceneModel): built once, read by all.
+        self.num_scene_models = self._envs.num_scene_models
         bounds = self._envs  # every env shares the observation and action bounds
         self.single_observation_space = Box(bounds.observation_low, bounds.observation_high, dtype=np.float32)
         self.single_action_space = Box(bounds.action_low, bounds.action_high, dtype=np.float32)

@@ -1,6 +1,7 @@
 #include "python/src/batched_envs.h"
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <map>
 
@@ -12,24 +13,31 @@ namespace imapsim::python {
 BatchedEnvs::BatchedEnvs(const std::vector<EnvConfig>& configs, const ControlSpec& control, int threads) {
   if (configs.empty()) IMAPSIM_FAIL("VectorEnv: num_envs must be at least 1");
   if (threads < 1) IMAPSIM_FAIL("VectorEnv: threads must be at least 1, got ", threads);
-  // Env copies and re-centres its scene, so each env holds its own copy; loading (parsing the
-  // file) happens once per distinct scene.
+  // A file is parsed once per distinct scene, and compiled (SceneModel: re-centred scene, road
+  // geometry, road index, paths) once per distinct config: envs of equal configs share the model.
   std::map<std::string, Scenario> scenes;
+  std::vector<std::pair<EnvConfig, DrivenModel>> models;
   for (const EnvConfig& c : configs) {
-    auto it = scenes.find(c.scene);
-    if (it == scenes.end()) {
-      std::vector<Scenario> loaded = load_scenarios(c.scene);
-      if (loaded.size() != 1)
-        IMAPSIM_FAIL(c.scene, ": holds ", loaded.size(), " scenes; name one (FILE.tfrecord:INDEX or FILE.tfrecord@ID)");
-      it = scenes.emplace(c.scene, std::move(loaded.front())).first;
+    auto model = std::find_if(models.begin(), models.end(), [&](const auto& m) { return m.first == c; });
+    if (model == models.end()) {
+      auto it = scenes.find(c.scene);
+      if (it == scenes.end()) {
+        std::vector<Scenario> loaded = load_scenarios(c.scene);
+        if (loaded.size() != 1)
+          IMAPSIM_FAIL(c.scene, ": holds ", loaded.size(), " scenes; name one (FILE.tfrecord:INDEX or FILE.tfrecord@ID)");
+        it = scenes.emplace(c.scene, std::move(loaded.front())).first;
+      }
+      models.emplace_back(c, driven_model(c, &it->second, control));
+      model = std::prev(models.end());
     }
-    envs_.push_back(std::make_unique<DrivenEnv>(c, &it->second, control, std::nullopt));
+    envs_.push_back(std::make_unique<DrivenEnv>(model->second, std::nullopt));
     max_agents_ = std::max(max_agents_, static_cast<int>(envs_.back()->possible_agents().size()));
     const int d = envs_.back()->obs_dim();
     if (obs_dim_ != 0 && d != obs_dim_)
       IMAPSIM_FAIL("VectorEnv: every env needs the same observation size (", obs_dim_, " vs ", d, " for ", c.name, ")");
     obs_dim_ = d;
   }
+  num_scene_models_ = static_cast<int>(models.size());
   const std::size_t n = envs_.size(), slots = n * std::max(max_agents_, 1);
   obs_.assign(slots * obs_dim_, 0.0f);
   rewards_.assign(slots, 0.0f);

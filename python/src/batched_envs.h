@@ -36,6 +36,8 @@ class BatchedEnvs {
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
   int max_agents() const { return max_agents_; }
+  // Distinct compiled scenes (SceneModel) behind the envs: envs of equal configs share one.
+  int num_scene_models() const { return num_scene_models_; }
   int obs_dim() const { return obs_dim_; }
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
 
@@ -63,7 +65,7 @@ class BatchedEnvs {
   void worker(int t);
 
   std::vector<std::unique_ptr<DrivenEnv>> envs_;
-  int max_agents_ = 0, obs_dim_ = 0;
+  int max_agents_ = 0, obs_dim_ = 0, num_scene_models_ = 0;
   std::vector<float> obs_, rewards_;
   std::vector<std::uint8_t> alive_, terminated_, truncated_, episode_done_;
   std::vector<double> episode_return_, running_return_;

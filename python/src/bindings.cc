@@ -11,11 +11,11 @@
 #include <optional>
 #include <string>
 
-#include "agents/imap/imap_controller.h"
+#include "agents/imap/imap_registration.h"
 #include "agents/registry.h"
 #include "apps/metrics_report.h"
 #include "env/core/error.h"
-#include "planners/planner_controller.h"
+#include "planners/planner_registration.h"
 #include "python/src/batched_envs.h"
 #include "python/src/driven_env.h"
 #include "python/src/scenario_config.h"
@@ -276,6 +276,7 @@ PYBIND11_MODULE(_core, m) {
            py::arg("configs"), py::arg("mode"), py::arg("names"), py::arg("threads"))
       .def_property_readonly("num_envs", &BatchedEnvs::num_envs)
       .def_property_readonly("max_agents", &BatchedEnvs::max_agents)
+      .def_property_readonly("num_scene_models", &BatchedEnvs::num_scene_models)
       .def_property_readonly("obs_dim", &BatchedEnvs::obs_dim)
       .def_property_readonly("threads", &BatchedEnvs::threads)
       .def_property_readonly("observation_low", [](BatchedEnvs& b) { return box_bound(b.env(0).env().observation_space(ego_id(b.env(0))), false); })

@@ -14,8 +14,7 @@ inline constexpr const char* kPython = "python";
 
 }  // namespace
 
-DrivenEnv::DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSpec& control,
-                     std::optional<RenderOptions> render) {
+DrivenModel driven_model(EnvConfig config, const Scenario* scenario, const ControlSpec& control) {
   std::optional<Scenario> loaded;
   if (!scenario) {
     std::vector<Scenario> scenes = load_scenarios(config.scene);
@@ -26,40 +25,51 @@ DrivenEnv::DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSp
   }
   if (control.mode == ControlMode::kEgo && config.agents.ego.name == kLogReplay)
     config.agents.ego = ControllerSpec{kPython, {}, {}};
-  // The YAML's assignment decides which agents are simulated; a first Env reads it off.
-  const Env assigned(config, *scenario);
-  const std::vector<AgentId>& simulated = assigned.possible_agents();
-  const AgentId ego = assigned.scenario().tracks[assigned.ego_index()].id;
+  // The YAML's assignment decides which agents are simulated; a first model reads it off.
+  const std::shared_ptr<const SceneModel> assigned = SceneModel::compile(config, *scenario);
+  const std::vector<AgentId> simulated = assigned->simulated_at(config.start_step);
+  const AgentId ego = assigned->scenario().tracks[assigned->ego_index()].id;
+  DrivenModel out;
   switch (control.mode) {
     case ControlMode::kAll:
-      possible_ = simulated;
+      out.controlled = simulated;
       break;
     case ControlMode::kEgo:
       if (!std::binary_search(simulated.begin(), simulated.end(), ego))
         IMAPSIM_FAIL(config.name, ": the ego (agent ", ego, ") is not present at the start step ", config.start_step);
-      possible_ = {ego};
+      out.controlled = {ego};
       break;
     case ControlMode::kIds:
       for (AgentId id : control.ids) {
-        const int index = assigned.track_index(id);  // Error naming an id the scene does not have
+        const int index = assigned->track_index(id);  // Error naming an id the scene does not have
         if (!std::binary_search(simulated.begin(), simulated.end(), id))
           IMAPSIM_FAIL(config.name, ": agent ", id, " is not simulated at the start step (controller '",
-                       assigned.assignment()[index].name,
+                       assigned->assignment()[index].name,
                        "'); assign it a controller other than log_replay in the scenario");
-        possible_.push_back(id);
+        out.controlled.push_back(id);
       }
-      std::sort(possible_.begin(), possible_.end());
-      possible_.erase(std::unique(possible_.begin(), possible_.end()), possible_.end());
+      std::sort(out.controlled.begin(), out.controlled.end());
+      out.controlled.erase(std::unique(out.controlled.begin(), out.controlled.end()), out.controlled.end());
       break;
   }
   // Python-driven agents get the role "python" (drawn and listed as such, no YAML controller).
-  for (AgentId id : possible_) {
+  for (AgentId id : out.controlled) {
     if (id == ego)
       config.agents.ego = ControllerSpec{kPython, {}, {}};
     else
       config.agents.overrides[id] = ControllerSpec{kPython, {}, {}};
   }
-  env_ = std::make_unique<Env>(config, *scenario);
+  out.model = SceneModel::compile(std::move(config), *scenario);
+  return out;
+}
+
+DrivenEnv::DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSpec& control,
+                     std::optional<RenderOptions> render)
+    : DrivenEnv(driven_model(std::move(config), scenario, control), std::move(render)) {}
+
+DrivenEnv::DrivenEnv(const DrivenModel& model, std::optional<RenderOptions> render)
+    : possible_(model.controlled) {
+  env_ = std::make_unique<Env>(model.model);
   std::vector<int> external;
   for (AgentId id : possible_) external.push_back(env_->track_index(id));
   runner_ = std::make_unique<EpisodeRunner>(*env_, external);

@@ -31,11 +31,20 @@ struct ControlSpec {
   std::vector<AgentId> ids;  // kIds only
 };
 
+// The compiled scene an env of `config` runs on once its controlled agents carry the role
+// "python", and those agents' ids. Envs of equal configs can share one (BatchedEnvs does).
+struct DrivenModel {
+  std::shared_ptr<const SceneModel> model;
+  std::vector<AgentId> controlled;  // ascending
+};
+// `scenario`: the loaded scene of config.scene, copied into the model (nullptr: read the file).
+DrivenModel driven_model(EnvConfig config, const Scenario* scenario, const ControlSpec& control);
+
 class DrivenEnv {
  public:
-  // `scenario`: the loaded scene of config.scene, copied into the Env (nullptr: Env loads it).
   DrivenEnv(EnvConfig config, const Scenario* scenario, const ControlSpec& control,
             std::optional<RenderOptions> render);
+  DrivenEnv(const DrivenModel& model, std::optional<RenderOptions> render);
   ~DrivenEnv();
 
   // Controlled agents at the start step, ascending ids (the PettingZoo possible_agents).

@@ -52,6 +52,7 @@ def test_vector_env_equals_single_envs(threads):
     actions_seq = [rng.uniform([-5, -1], [5, 1], size=(n, vec.max_agents, 2)).astype(np.float32) for _ in range(steps)]
     a_max, obs0, alive0, ref = single_envs_reference(n, 100, actions_seq, episode_steps=6)
     assert vec.max_agents == a_max
+    assert vec.num_scene_models == 2  # envs 0 and 2 share default.yaml's compiled scene
     obs, info = vec.reset(seed=100)
     assert obs.shape == (n, a_max, vec.obs_dim) and obs.dtype == np.float32
     assert np.array_equal(obs, obs0) and np.array_equal(info["alive"], alive0)
@@ -72,6 +73,7 @@ def test_vector_env_equals_single_envs(threads):
 def test_vector_env_is_deterministic_and_shares_its_buffers():
     def run(threads):
         vec = imapsim.VectorEnv(DEFAULT, num_envs=4, threads=threads, episode_steps=5)
+        assert vec.num_scene_models == 1  # one compiled scene stepped by 4 envs on `threads` threads
         obs, _ = vec.reset(seed=9)
         first = obs
         out = []

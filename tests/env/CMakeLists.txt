@@ -3,5 +3,5 @@ imapsim_test(env_core_test
   DEPS imapsim_env_core)
 
 imapsim_test(env_test
-  SOURCES env_config_test.cc observation_test.cc env_api_test.cc env_episode_test.cc
+  SOURCES env_config_test.cc observation_test.cc env_api_test.cc env_episode_test.cc scene_model_test.cc
   DEPS imapsim_env)

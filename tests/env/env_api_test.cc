@@ -232,7 +232,7 @@ TEST(EnvApi, EveryShippedScenarioFollowsTheParallelApi) {
     SCOPED_TRACE(entry.path().string());
     EnvConfig config = EnvConfig::from_file(entry.path());
     config.episode_steps = std::min(config.episode_steps, 30);
-    Env env(config);
+    Env env(load_scene_model(config));
     check_parallel_api(env, 1);
     ++checked;
   }

@@ -53,7 +53,7 @@ TEST(EnvEpisode, LogReplayReproducesTheLogAndOnlyItsCollisions) {
     EnvConfig config = EnvConfig::for_data_file(file.string());
     config.episode_steps = 80;
     config.agents.others_radius_m = 1e9;  // evaluate every vehicle
-    Env env(config);
+    Env env(load_scene_model(config));
     env.reset(0);
     EXPECT_TRUE(env.agents().empty());  // nothing is simulated
     while (!env.done()) env.step({});
@@ -121,7 +121,7 @@ TEST(EnvEpisode, DeterministicOverSeveralEpisodes) {
   EnvConfig config = EnvConfig::for_data_file(file.string());
   config.agents.ego.name = "driver";
   config.agents.others.name = "driver";
-  Env a(config), b(config);
+  Env a(load_scene_model(config)), b(load_scene_model(config));
   int steps = 0;
   for (std::uint64_t seed = 0; seed < 4; ++seed) {
     ResetOptions options;

@@ -22,7 +22,8 @@ TEST(Observation, SelfAndNearestAgentsInTheAgentFrame) {
   // Turn the ego to face +y: the agent ahead on its lane (+x) must then appear on its right (-y).
   st.agents[0] = AgentState::from_pose({0, 0}, M_PI / 2, 10.0);
   std::vector<float> obs(c.size());
-  builder.build(st, 0, {}, obs);
+  ObservationScratch scratch;
+  builder.build(st, 0, {}, obs, scratch);
   EXPECT_FLOAT_EQ(obs[0], 10.0f);   // speed
   EXPECT_FLOAT_EQ(obs[1], 4.8f);    // length
   EXPECT_FLOAT_EQ(obs[3], 1.0f);    // vehicle one-hot
@@ -45,7 +46,8 @@ TEST(Observation, MissingEntriesAreZeroAndEverythingIsInsideTheSpace) {
   ObservationBuilder builder(s, c);
   const EnvState st = log_state(s, 10);
   std::vector<float> obs(c.size());
-  builder.build(st, 0, {}, obs);
+  ObservationScratch scratch;
+  builder.build(st, 0, {}, obs, scratch);
   const float* slot2 = obs.data() + kSelfFeatures + kAgentFeatures;
   for (int k = 0; k < kAgentFeatures; ++k) EXPECT_EQ(slot2[k], 0.0f);
   EXPECT_TRUE(observation_space(c).contains(obs));
@@ -60,7 +62,8 @@ TEST(Observation, RoadPointsWithinRadiusOnly) {
   ObservationBuilder builder(s, c);
   const EnvState st = log_state(s, 10);
   std::vector<float> obs(c.size());
-  builder.build(st, 0, {}, obs);
+  ObservationScratch scratch;
+  builder.build(st, 0, {}, obs, scratch);
   int count = 0, lanes = 0;
   for (int k = 0; k < c.max_road_points; ++k) {
     const float* p = obs.data() + kSelfFeatures + k * kRoadFeatures;
@@ -84,7 +87,8 @@ TEST(Observation, KeepsTheNearestRoadPointsWhenThereAreMore) {
   ObservationBuilder builder(s, c);
   const EnvState st = log_state(s, 10);
   std::vector<float> obs(c.size());
-  builder.build(st, 0, {}, obs);
+  ObservationScratch scratch;
+  builder.build(st, 0, {}, obs, scratch);
   for (int k = 0; k < 5; ++k) {
     const float* p = obs.data() + kSelfFeatures + k * kRoadFeatures;
     EXPECT_EQ(p[4 + kNumRoadTypes], 1.0f);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "agents/imap/model_file.h"
 #include "agents/imap/rollout.h"
 #include "env/core/error.h"

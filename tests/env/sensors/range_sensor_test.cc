@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -66,6 +67,30 @@ TEST(RangeSensor, WallAtKnownDistance) {
   // The wall is seen from behind too (two-sided edges).
   sensor.scan({20, 0}, kPi, -1, r);
   EXPECT_NEAR(r[0], 10.0, kTol);
+}
+
+TEST(RangeSensor, SensorsSharingRoadEdgesSeeTheirOwnAgents) {
+  const auto roads = std::make_shared<const RoadEdgeRays>(wall_at_x10());
+  RangeSensor a(roads, rays(8)), b(roads, rays(8)), own(wall_at_x10(), rays(8));
+  // a: a car 5 m ahead, in front of the wall; b: a car beyond the wall; own: the same as a.
+  const std::vector<std::uint8_t> present{1};
+  a.update(std::vector<OrientedBox>{make_box(6, 0, 0, 2, 2)}, present);
+  b.update(std::vector<OrientedBox>{make_box(14, 0, 0, 2, 2)}, present);
+  own.update(std::vector<OrientedBox>{make_box(6, 0, 0, 2, 2)}, present);
+  std::vector<double> ra(8), rb(8), ro(8);
+  std::vector<RayHit> ha(8), hb(8);
+  a.scan({0, 0}, 0.0, -1, ra, ha);
+  b.scan({0, 0}, 0.0, -1, rb, hb);
+  own.scan({0, 0}, 0.0, -1, ro);
+  EXPECT_NEAR(ra[0], 5.0, kTol);  // the nearer agent, not the wall behind it
+  EXPECT_EQ(ha[0].kind, RayHit::Kind::kAgent);
+  EXPECT_NEAR(rb[0], 10.0, kTol);  // the wall, not the agent behind it
+  EXPECT_EQ(hb[0].kind, RayHit::Kind::kRoadEdge);
+  EXPECT_EQ(ra, ro);
+  RangeSensorConfig blind = rays(8);
+  blind.see_road_edges = false;
+  EXPECT_NO_THROW(RangeSensor(nullptr, blind));
+  EXPECT_THROW(RangeSensor(nullptr, rays(8)), Error);
 }
 
 TEST(RangeSensor, NothingInRangeGivesMaxRange) {

@@ -41,7 +41,7 @@ TEST(CommonRoadScene, LogReplayHasZeroDisplacementError) {
       if (load_scenario(files[i]).num_steps <= config.start_step + 1) continue;
       config.episode_steps = 1000;          // to the end of the log, whatever its length
       config.agents.others_radius_m = 1e9;  // evaluate every vehicle
-      Env env(config);
+      Env env(load_scene_model(config));
       env.reset(0);
       while (!env.done()) env.step({});
       const EpisodeMetrics m = env.metrics();

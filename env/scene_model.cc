@@ -1,0 +1,111 @@
+#include "env/scene_model.h"
+
+#include <algorithm>
+
+#include "env/collision/collision_checker.h"
+#include "env/core/error.h"
+#include "env/io/scenario_loader.h"
+#include "env/sensors/range_sensor.h"
+
+namespace imapsim {
+
+std::shared_ptr<const SceneModel> SceneModel::compile(EnvConfig config, Scenario scenario) {
+  if (scenario.ego_index < 0) choose_ego(scenario);
+  const int start = config.start_step;
+  if (start < 0 || start >= scenario.num_steps - 1)
+    IMAPSIM_FAIL(scenario.source, ": start_step ", start, " is outside the log (", scenario.num_steps,
+                 " steps; an episode needs at least one step after the start)");
+  if (!scenario.ego().valid_at(start))
+    IMAPSIM_FAIL(scenario.source, ": the ego (track ", scenario.ego().id, ") is not valid at start_step ", start);
+  if (config.recenter) transform_scenario(scenario, ego_frame(scenario, start));
+  // The constructor is private (a model exists only behind shared_ptr<const>), so no make_shared.
+  return std::shared_ptr<const SceneModel>(new SceneModel(std::move(config), std::move(scenario)));
+}
+
+SceneModel::SceneModel(EnvConfig config, Scenario scenario)
+    : config_(std::move(config)), scenario_(std::move(scenario)) {
+  const Scenario& s = scenario_;
+  const int n = num_tracks();
+  const int start = config_.start_step;
+  const AgentAssignment& rules = config_.agents;
+  for (int i = 0; i < n; ++i) {
+    if (!index_of_.emplace(s.tracks[i].id, i).second)
+      IMAPSIM_FAIL(s.source, ": two tracks share the id ", s.tracks[i].id);
+  }
+  for (const auto& [id, spec] : rules.overrides)
+    if (!index_of_.count(id))
+      IMAPSIM_FAIL(config_.name, ": agents.overrides names agent id ", id, ", which scene ", s.name, " does not have");
+
+  assignment_.assign(n, rules.rest);
+  const Vec2 ego_p = s.ego().position_m[start];
+  for (int i = 0; i < n; ++i) {
+    const Track& t = s.tracks[i];
+    if (i == s.ego_index) {
+      assignment_[i] = rules.ego;
+    } else if (auto o = rules.overrides.find(t.id); o != rules.overrides.end()) {
+      assignment_[i] = o->second;
+      if (o->second.name != kLogReplay) others_.push_back(i);
+    } else if (t.valid_at(start) &&
+               std::find(rules.others_types.begin(), rules.others_types.end(), t.type) != rules.others_types.end() &&
+               (t.position_m[start] - ego_p).norm() <= rules.others_radius_m) {
+      assignment_[i] = rules.others;
+      others_.push_back(i);
+    }
+  }
+  roles_.resize(n);
+  replayed_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    roles_[i] = assignment_[i].name;
+    replayed_[i] = assignment_[i].name == kLogReplay;
+  }
+
+  road_edges_ = std::make_shared<const RoadEdgeGeometry>(s.road_graph);
+  if (config_.observation.lidar_rays > 0) road_edge_rays_ = std::make_shared<const RoadEdgeRays>(s.road_graph);
+  observer_ = std::make_unique<ObservationBuilder>(s, config_.observation);
+  observation_space_ = imapsim::observation_space(config_.observation);
+  action_space_ = imapsim::action_space(config_.dynamics);
+  paths_from(start);
+}
+
+SceneModel::~SceneModel() = default;
+
+int SceneModel::track_index(AgentId id) const {
+  const auto it = index_of_.find(id);
+  if (it == index_of_.end()) IMAPSIM_FAIL("unknown agent id ", id, " (scene ", scenario_.name, ")");
+  return it->second;
+}
+
+std::optional<int> SceneModel::find_track(AgentId id) const {
+  const auto it = index_of_.find(id);
+  if (it == index_of_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::vector<AgentId> SceneModel::simulated_at(int step) const {
+  std::vector<AgentId> ids;
+  for (std::size_t i = 0; i < replayed_.size(); ++i)
+    if (!replayed_[i] && scenario_.tracks[i].valid_at(step)) ids.push_back(scenario_.tracks[i].id);
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+const std::vector<LoggedPath>& SceneModel::paths_from(int start_step) const {
+  const std::lock_guard lock(paths_mutex_);
+  auto it = paths_.find(start_step);
+  if (it == paths_.end()) {
+    std::vector<LoggedPath> paths;
+    paths.reserve(scenario_.tracks.size());
+    for (const Track& t : scenario_.tracks) paths.emplace_back(t, start_step);
+    it = paths_.emplace(start_step, std::move(paths)).first;
+  }
+  return it->second;
+}
+
+std::shared_ptr<const SceneModel> load_scene_model(const EnvConfig& config) {
+  std::vector<Scenario> scenes = load_scenarios(config.scene);
+  if (scenes.size() != 1)
+    IMAPSIM_FAIL(config.scene, ": holds ", scenes.size(), " scenes; name one (FILE.tfrecord:INDEX or FILE.tfrecord@ID)");
+  return SceneModel::compile(config, std::move(scenes.front()));
+}
+
+}  // namespace imapsim
