@@ -40,6 +40,7 @@ struct TrainOptions {
   // The architecture and its training recipe; each knob below overrides the recipe's value.
   std::string arch = "local";
   std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
+  double headway_weight = 0.0, headway_time = 0.5, headway_gap = 1.0;
   std::optional<std::string> select_on, map_selection;
   std::optional<int> t0_max;
   DistributedOptions dist;  // data parallelism
@@ -98,6 +99,13 @@ Handler register_train(CLI::App& sub) {
       ->check(CLI::PositiveNumber);
   sub.add_option("--collision-weight", o->collision_weight, "Weight of the overlap penalty (local: 5)")
       ->check(CLI::NonNegativeNumber);
+  sub.add_option("--headway-weight", o->headway_weight,
+                 "Weight of the time-headway penalty: a follower inside gap + speed x time of the car ahead (default 0: off)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--headway-time", o->headway_time, "Desired time headway of that penalty in s (default 0.5)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--headway-gap", o->headway_gap, "Desired standstill gap of that penalty in m (default 1)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--select-on", o->select_on, "Kept epoch: lowest val fde (all agents) or fde_moving (local)")
       ->check(CLI::IsMember({"fde", "fde_moving"}));
   sub.add_option("--map-selection", o->map_selection, "Map segments near the centre or near every agent (local: agents)")
@@ -125,6 +133,8 @@ Handler register_train(CLI::App& sub) {
     c.augment.brake_probability = o->brake_prob.value_or(r.brake_prob);
     c.moving_weight = o->moving_weight.value_or(r.moving_weight);
     c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
+    c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
+    c.headway_time_s = o->headway_time, c.headway_gap_m = o->headway_gap;
     c.select_on_moving = o->select_on.value_or(r.select_on) == "fde_moving";
     c.window.map_selection = *imap::parse_map_selection(o->map_selection.value_or(r.map_selection));
     const int t0_max = o->t0_max.value_or(r.t0_max) < 0 ? std::numeric_limits<int>::max() : o->t0_max.value_or(r.t0_max);
@@ -150,6 +160,8 @@ Handler register_train(CLI::App& sub) {
                              {"force_probability", c.augment.force_probability},
                              {"brake_probability", c.augment.brake_probability}, {"moving_weight", c.moving_weight},
                              {"collision_weight", c.collision_weight},
+                             {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
+                             {"headway_gap_m", c.headway_gap_m},
                              {"select_on", c.select_on_moving ? "fde_moving" : "fde"},
                              {"map_selection", std::string(imap::to_string(c.window.map_selection))},
                              {"t0_max", o->t0_max.value_or(r.t0_max)}};

@@ -56,6 +56,7 @@ struct Forward {
 
 struct LossTerms {
   double huber_delta = 1.0, heading_weight = 1.0, moving_weight = 1.0, collision_weight = 0.0;
+  double headway_weight = 0.0, headway_time_s = 0.5, headway_gap_m = 1.0;
 };
 
 Forward forward(ImapNet& net, const SceneTensors& batch, const WindowConfig& w, const LossTerms& lt) {
@@ -83,11 +84,15 @@ Forward forward(ImapNet& net, const SceneTensors& batch, const WindowConfig& w, 
   }
   if (lt.collision_weight > 0.0)
     f.loss = f.loss + lt.collision_weight * collision_loss(f.pred, batch.attr, enc.mask, batch.forced, enc.state0);
+  if (lt.headway_weight > 0.0)
+    f.loss = f.loss + lt.headway_weight * headway_loss(f.pred, batch.attr, enc.mask, batch.forced, enc.state0,
+                                                       lt.headway_time_s, lt.headway_gap_m);
   return f;
 }
 
 LossTerms loss_terms(const TrainConfig& c) {
-  return {c.huber_delta, c.heading_weight, c.moving_weight, c.collision_weight};
+  return {c.huber_delta, c.heading_weight, c.moving_weight, c.collision_weight,
+          c.headway_weight, c.headway_time_s, c.headway_gap_m};
 }
 
 // Per circle pair overlap [B, i, j, (H,) 3, 3] -> squared depth summed over the circle pairs.
@@ -258,6 +263,44 @@ torch::Tensor collision_loss(const torch::Tensor& states, const torch::Tensor& a
   auto pair = collision_pair_mask(attr, present, forced, start).unsqueeze(-1);
   // Each unordered pair appears twice (i, j) and (j, i): halve.
   return 0.5 * (pen * pair).sum() / (present.sum() * states.size(2)).clamp_min(1.0);
+}
+
+namespace {
+
+// [B, i, j, H]: how far follower i (states [B, A, H, 5]) is inside its desired gap to leader j
+// (the same layout), times the lateral gate; 0 when j is not ahead in i's lane. Only positions
+// and the follower's speed carry gradients: the gate, "ahead" and the follower's heading are
+// constants, so the penalty asks the follower to slow down, not to swerve.
+torch::Tensor headway_violation(const torch::Tensor& follower, const torch::Tensor& leader, const torch::Tensor& attr,
+                                double time_s, double gap_m) {
+  auto fi = follower.unsqueeze(2), lj = leader.unsqueeze(1);  // [B, i, 1, H, 5], [B, 1, j, H, 5]
+  auto dx = lj.select(-1, kX) - fi.select(-1, kX), dy = lj.select(-1, kY) - fi.select(-1, kY);
+  auto c = fi.select(-1, kCos).detach(), s = fi.select(-1, kSin).detach();
+  auto lon = c * dx + s * dy, lat = c * dy - s * dx;  // [B, i, j, H]
+  auto length = attr.select(-1, 0), width = attr.select(-1, 1);
+  auto half_length = (0.5 * (length.unsqueeze(2) + length.unsqueeze(1))).unsqueeze(-1);  // [B, i, j, 1]
+  auto half_width = (0.5 * (width.unsqueeze(2) + width.unsqueeze(1))).unsqueeze(-1);
+  torch::Tensor gate;
+  {
+    torch::NoGradGuard no_grad;
+    gate = (1.0 - (lat.abs() - half_width).clamp_min(0.0)).clamp_min(0.0) * (lon > 0.0).to(lon.scalar_type());
+  }
+  auto desired = gap_m + time_s * fi.select(-1, kSpeed).clamp_min(0.0);
+  return torch::relu(desired - (lon - half_length)) * gate;
+}
+
+}  // namespace
+
+torch::Tensor headway_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
+                           const torch::Tensor& forced, const torch::Tensor& start, double time_s, double gap_m) {
+  auto pair = collision_pair_mask(attr, present, forced, start);  // [B, i, j]
+  {
+    torch::NoGradGuard no_grad;
+    auto s0 = start.unsqueeze(2);  // [B, A, 1, 5]
+    pair = pair * (headway_violation(s0, s0, attr, time_s, gap_m).squeeze(-1) <= 0.0).to(attr.scalar_type());
+  }
+  auto v = headway_violation(states, states.detach(), attr, time_s, gap_m);  // [B, i, j, H]
+  return (v * v * pair.unsqueeze(-1)).sum() / (present.sum() * states.size(2)).clamp_min(1.0);
 }
 
 void PredictionMetrics::add(const SceneTensors& batch, const torch::Tensor& pred_xy, const torch::Tensor& v,

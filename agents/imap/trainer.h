@@ -40,6 +40,11 @@ struct TrainConfig {
   // val FDE instead of all agents'.
   double moving_weight = 1.0;
   double collision_weight = 0.0;
+  // Weight of the time-headway penalty (headway_loss): a follower closer to the vehicle ahead in
+  // its lane than headway_gap_m + speed * headway_time_s, IDM's desired gap. 0: off.
+  double headway_weight = 0.0;
+  double headway_time_s = 0.5;
+  double headway_gap_m = 1.0;
   bool select_on_moving = false;
   std::uint64_t seed = 0;
   int threads = 1;           // torch intra-op threads (DESIGN: one was fastest)
@@ -114,6 +119,16 @@ torch::Tensor weighted_imitation_loss(const torch::Tensor& pred, const torch::Te
 // [B, A, kAgentAttrDim], present [B, A], forced [B, A] or undefined, start [B, A, 5] (t0).
 torch::Tensor collision_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
                              const torch::Tensor& forced, const torch::Tensor& start);
+
+// Time-headway penalty on a rollout: for every ordered pair (follower i, leader j) of present
+// non-pedestrians, at every step, with j ahead of i in i's frame (longitudinal offset > 0) and
+// laterally overlapping it (|lateral offset| < (w_i + w_j) / 2, fading linearly over one more
+// metre), the bumper gap g = lon - (l_i + l_j) / 2 and the desired gap d = gap_m + v_i * time_s
+// give relu(d - g)^2. The leader's state is detached: keeping the distance is the follower's
+// job. Pairs below the desired gap at the start and pairs of two forced agents are left out, as
+// in collision_loss. Mean over present agents and steps.
+torch::Tensor headway_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
+                           const torch::Tensor& forced, const torch::Tensor& start, double time_s, double gap_m);
 
 // Rolls out every window of `data` (no augmentation, mean actions) and measures it.
 EvalStats evaluate(ImapNet& net, const WindowDataset& data, int batch_size, double huber_delta = 1.0,

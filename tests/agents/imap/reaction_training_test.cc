@@ -3,6 +3,8 @@
 // local-architecture training run through the shared loop.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "agents/imap/dataset.h"
 #include "agents/imap/torch_unicycle.h"
 #include "agents/imap/trainer.h"
@@ -61,14 +63,22 @@ TEST(ReactionTraining, ForcesOnlyAgentsWithAFullFutureAndBrakesALeader) {
   EXPECT_FALSE(d.batch(idx).forced.defined());
 }
 
-TEST(ReactionTraining, CollisionLossPenalisesOverlapOnly) {
+// Two 4.5 x 2 m vehicles heading +x: attributes [1, 2, attr] and t0 states [1, 2, 5], the
+// second `ahead_m` in front of the first.
+std::pair<torch::Tensor, torch::Tensor> two_cars(double ahead_m, double speed_mps = 0.0) {
   auto attr = torch::zeros({1, 2, kAgentAttrDim});
   attr.select(-1, 0).fill_(4.5), attr.select(-1, 1).fill_(2.0);
   attr.select(-1, 2 + static_cast<int>(AgentType::kVehicle)).fill_(1.0);
-  auto present = torch::ones({1, 2});
   auto start = torch::zeros({1, 2, kStateDim});
   start.select(-1, kCos).fill_(1.0);
-  start[0][1][kX] = 10.0;
+  start.select(-1, kSpeed).fill_(speed_mps);
+  start[0][1][kX] = ahead_m;
+  return {attr, start};
+}
+
+TEST(ReactionTraining, CollisionLossPenalisesOverlapOnly) {
+  auto [attr, start] = two_cars(10.0);
+  auto present = torch::ones({1, 2});
   auto states = start.unsqueeze(2).repeat({1, 1, 3, 1});  // [1, 2, 3, 5]
   EXPECT_EQ(collision_loss(states, attr, present, {}, start).item<double>(), 0.0);
   states[0][1][2][kX] = 3.0;  // overlapping at the last step
@@ -91,6 +101,39 @@ TEST(ReactionTraining, CollisionLossPenalisesOverlapOnly) {
   collision_loss(x, attr, present, {}, start).backward();
   EXPECT_LT(x.grad()[0][1][2][kX].item<double>(), 0.0);  // agent 1 (in front) moving on lowers it
   EXPECT_GT(x.grad()[0][0][2][kX].item<double>(), 0.0);  // agent 0 (behind) moving on raises it
+}
+
+TEST(ReactionTraining, HeadwayLossAsksTheFollowerToKeepItsDistance) {
+  // Agent 0 follows agent 1 in its lane, 4.5 m cars: 20 m apart at t0 (gap 15.5 m), 10 m/s.
+  auto [attr, start] = two_cars(20.0, 10.0);
+  auto present = torch::ones({1, 2});
+  auto states = start.unsqueeze(2).repeat({1, 1, 3, 1});  // [1, 2, 3, 5]
+  const double time_s = 1.0, gap_m = 2.0;                  // desired gap 12 m at 10 m/s
+  EXPECT_EQ(headway_loss(states, attr, present, {}, start, time_s, gap_m).item<double>(), 0.0);
+  states[0][0][2][kX] = 10.0;  // the follower closes to a 5.5 m gap at the last step
+  const double close = headway_loss(states, attr, present, {}, start, time_s, gap_m).item<double>();
+  EXPECT_NEAR(close, (12.0 - 5.5) * (12.0 - 5.5) / 6.0, 1e-4);  // one violating pair-step / 6 agent-steps
+  // A car in the next lane (3.7 m to the left) or behind is not a leader.
+  auto beside = states.clone();
+  beside[0][1].select(-1, kY).fill_(3.7);
+  EXPECT_EQ(headway_loss(beside, attr, present, {}, start, time_s, gap_m).item<double>(), 0.0);
+  auto behind = states.clone();
+  behind[0][1].select(-1, kX).fill_(-20.0);
+  auto behind_start = start.clone();
+  behind_start[0][1][kX] = -20.0;
+  EXPECT_EQ(headway_loss(behind, attr, present, {}, behind_start, time_s, gap_m).item<double>(), 0.0);
+  // Pairs already too close at t0, pedestrians and absent agents are left out.
+  auto close_start = start.clone();
+  close_start[0][1][kX] = 10.0;
+  EXPECT_EQ(headway_loss(states, attr, present, {}, close_start, time_s, gap_m).item<double>(), 0.0);
+  EXPECT_EQ(headway_loss(states, attr, torch::tensor({{1.0f, 0.0f}}), {}, start, time_s, gap_m).item<double>(), 0.0);
+  // The gradient asks the follower to drop back and slow down; the leader gets none.
+  auto x = states.clone().requires_grad_(true);
+  headway_loss(x, attr, present, {}, start, time_s, gap_m).backward();
+  EXPECT_GT(x.grad()[0][0][2][kX].item<double>(), 0.0);
+  EXPECT_GT(x.grad()[0][0][2][kSpeed].item<double>(), 0.0);
+  EXPECT_EQ(x.grad()[0][1][2][kX].item<double>(), 0.0);
+  EXPECT_EQ(x.grad()[0][0][2][kY].item<double>(), 0.0);  // no swerving: the lateral gate is a constant
 }
 
 TEST(ReactionTraining, WeightedImitationLossWeighsAgents) {
