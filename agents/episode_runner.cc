@@ -13,13 +13,13 @@ namespace imapsim {
 ControllerParams to_controller_params(const ControllerSpec& spec) {
   ControllerParams params;
   params.base_dir = spec.base_dir;
-  for (const auto& [key, text] : spec.params) {
-    char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    if (end != text.c_str() && *end == '\0')
-      params.set(key, value);
+  // Types come from the YAML (ParamValue); booleans are the options "true"/"false" that
+  // ControllerParams::get_bool reads.
+  for (const auto& [key, value] : spec.params) {
+    if (value.is_number())
+      params.set(key, value.number());
     else
-      params.set_option(key, text);
+      params.set_option(key, value.to_string());
   }
   return params;
 }
@@ -42,7 +42,7 @@ EpisodeRunner::EpisodeRunner(Env& env, std::vector<int> external) : env_(env), e
     roles_[i] = spec.name;
     if (env.replayed()[i] || std::binary_search(external_.begin(), external_.end(), i)) continue;
     std::string key = spec.name;
-    for (const auto& [k, v] : spec.params) key += "|" + k + "=" + v;
+    for (const auto& [k, v] : spec.params) key += "|" + k + (v.is_string() ? "='" : "=") + v.to_string();
     if (i == ego) key = "<ego>" + key;  // the ego's controller (a planner later) is its own
     auto [it, inserted] = group_of.emplace(key, static_cast<int>(groups_.size()));
     if (inserted) {

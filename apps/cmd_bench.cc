@@ -124,9 +124,9 @@ Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follow
   ControllerSpec brake;
   brake.name = "hard_brake";
   if (leader_accel > 0)
-    brake.params["accel_mps2"] = std::to_string(leader_accel);
+    brake.params["accel_mps2"] = leader_accel;
   else
-    brake.params["decel_mps2"] = std::to_string(o.decel);
+    brake.params["decel_mps2"] = o.decel;
   c.agents.overrides[sc.tracks[p.leader].id] = brake;
   c.termination.on_collision = false;
   Env env(c, std::move(sc));

@@ -2,8 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <regex>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -15,6 +18,14 @@ namespace imapsim {
 namespace fs = std::filesystem;
 
 namespace {
+
+// A scalar's value with its YAML type: quoted (and !!str-tagged) scalars are strings, plain ones
+// follow the core schema (ParamValue::from_plain_scalar).
+ParamValue typed_scalar(const YAML::Node& node) {
+  const std::string& tag = node.Tag();
+  const bool quoted_or_str = tag == "!" || tag == "tag:yaml.org,2002:str";
+  return quoted_or_str ? ParamValue(node.Scalar()) : ParamValue::from_plain_scalar(node.Scalar());
+}
 
 // Walks a YAML mapping and rejects keys nobody read, so a typo is an error, not a silent default.
 class Section {
@@ -108,12 +119,12 @@ ControllerSpec read_controller(const YAML::Node& node, const std::string& path, 
         for (const auto& inner : kv.second) {
           const std::string sub = key + "." + inner.first.as<std::string>();
           if (!inner.second.IsScalar()) s.fail("params." + sub + " must be a scalar");
-          spec.params[sub] = inner.second.as<std::string>();
+          spec.params[sub] = typed_scalar(inner.second);
         }
         continue;
       }
       if (!kv.second.IsScalar()) s.fail("params." + key + " must be a scalar or a mapping of scalars");
-      spec.params[key] = kv.second.as<std::string>();
+      spec.params[key] = typed_scalar(kv.second);
     }
   }
   s.finish();
@@ -122,6 +133,34 @@ ControllerSpec read_controller(const YAML::Node& node, const std::string& path, 
 }
 
 }  // namespace
+
+ParamValue ParamValue::from_plain_scalar(const std::string& text) {
+  // YAML 1.2 core schema (https://yaml.org/spec/1.2.2/#1032-tag-resolution), written out here
+  // because yaml-cpp leaves plain scalars untyped.
+  static const std::regex boolean_true("true|True|TRUE"), boolean_false("false|False|FALSE");
+  static const std::regex decimal_int("[-+]?[0-9]+"), octal_int("0o[0-7]+"), hex_int("0x[0-9a-fA-F]+");
+  static const std::regex decimal_float("[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?");
+  static const std::regex infinity("([-+]?)\\.(inf|Inf|INF)"), not_a_number("\\.(nan|NaN|NAN)");
+  std::smatch m;
+  if (std::regex_match(text, boolean_true)) return ParamValue(true);
+  if (std::regex_match(text, boolean_false)) return ParamValue(false);
+  if (std::regex_match(text, octal_int)) return ParamValue(static_cast<double>(std::stoull(text.substr(2), nullptr, 8)));
+  if (std::regex_match(text, hex_int)) return ParamValue(static_cast<double>(std::stoull(text.substr(2), nullptr, 16)));
+  if (std::regex_match(text, decimal_int) || std::regex_match(text, decimal_float))
+    return ParamValue(std::strtod(text.c_str(), nullptr));
+  if (std::regex_match(text, m, infinity))
+    return ParamValue(m[1] == "-" ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity());
+  if (std::regex_match(text, not_a_number)) return ParamValue(std::numeric_limits<double>::quiet_NaN());
+  return ParamValue(text);
+}
+
+std::string ParamValue::to_string() const {
+  if (is_bool()) return boolean() ? "true" : "false";
+  if (is_string()) return string();
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, number());
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
 
 
 EnvConfig EnvConfig::from_file(const fs::path& yaml_path) {

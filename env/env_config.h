@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "env/core/data_path.h"  // data_root, resolve_data_path
@@ -17,11 +19,41 @@ namespace imapsim {
 
 inline constexpr const char* kLogReplay = "log_replay";
 
+// A controller parameter with the type its YAML gave it: a number (a plain scalar that YAML 1.2's
+// core schema reads as an integer or a float, .inf and .nan included), a boolean (true/false in
+// any of the schema's spellings) or a string (anything else, and every quoted scalar: "12" in
+// quotes is the string "12").
+class ParamValue {
+ public:
+  ParamValue() = default;  // the empty string
+  ParamValue(double number) : value_(number) {}
+  ParamValue(int number) : value_(static_cast<double>(number)) {}
+  ParamValue(bool boolean) : value_(boolean) {}
+  ParamValue(std::string text) : value_(std::move(text)) {}
+  ParamValue(const char* text) : value_(std::string(text)) {}
+  // The value of a plain (unquoted) scalar by the core schema; also how `--set key=value` on
+  // the command line is read.
+  static ParamValue from_plain_scalar(const std::string& text);
+
+  bool is_number() const { return std::holds_alternative<double>(value_); }
+  bool is_bool() const { return std::holds_alternative<bool>(value_); }
+  bool is_string() const { return std::holds_alternative<std::string>(value_); }
+  double number() const { return std::get<double>(value_); }  // contract: is_number()
+  bool boolean() const { return std::get<bool>(value_); }     // contract: is_bool()
+  const std::string& string() const { return std::get<std::string>(value_); }  // contract: is_string()
+  // For messages: 12, 0.5, true, keep (numbers with the shortest round-trip digits).
+  std::string to_string() const;
+  friend bool operator==(const ParamValue&, const ParamValue&) = default;
+
+ private:
+  std::variant<std::string, double, bool> value_;
+};
+
 // A controller name with its parameters, as written in YAML. env/ treats the name as an opaque
 // label except kLogReplay, which the engine runs itself (agents placed on their recorded states).
 struct ControllerSpec {
   std::string name = kLogReplay;
-  std::map<std::string, std::string> params;
+  std::map<std::string, ParamValue> params;
   // Folder that the controller's relative file parameters (model paths) resolve against: the
   // YAML's folder for specs read from a file; empty (the working directory) for specs built in
   // code from command-line options. See resolve_data_path.

@@ -300,7 +300,10 @@ torch::Tensor headway_loss(const torch::Tensor& states, const torch::Tensor& att
     pair = pair * (headway_violation(s0, s0, attr, time_s, gap_m).squeeze(-1) <= 0.0).to(attr.scalar_type());
   }
   auto v = headway_violation(states, states.detach(), attr, time_s, gap_m);  // [B, i, j, H]
-  return (v * v * pair.unsqueeze(-1)).sum() / (present.sum() * states.size(2)).clamp_min(1.0);
+  // Huber in metres (delta 1): a cut-in several metres inside the gap costs linearly, not
+  // quadratically, so the few large violations cannot outweigh the imitation loss.
+  auto cost = torch::where(v < 1.0, 0.5 * v * v, v - 0.5);
+  return (cost * pair.unsqueeze(-1)).sum() / (present.sum() * states.size(2)).clamp_min(1.0);
 }
 
 void PredictionMetrics::add(const SceneTensors& batch, const torch::Tensor& pred_xy, const torch::Tensor& v,

@@ -124,7 +124,7 @@ torch::Tensor collision_loss(const torch::Tensor& states, const torch::Tensor& a
 // non-pedestrians, at every step, with j ahead of i in i's frame (longitudinal offset > 0) and
 // laterally overlapping it (|lateral offset| < (w_i + w_j) / 2, fading linearly over one more
 // metre), the bumper gap g = lon - (l_i + l_j) / 2 and the desired gap d = gap_m + v_i * time_s
-// give relu(d - g)^2. The leader's state is detached: keeping the distance is the follower's
+// give the violation relu(d - g), costed by a Huber of 1 m. The leader's state is detached: keeping the distance is the follower's
 // job. Pairs below the desired gap at the start and pairs of two forced agents are left out, as
 // in collision_loss. Mean over present agents and steps.
 torch::Tensor headway_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,

@@ -46,7 +46,7 @@ ControllerSpec world_spec(const std::string& world, const EnvConfig& env, const 
     const auto& o = env.agents.others;
     const auto it = o.params.find("model");
     const bool from_yaml = o.name == "imap" && it != o.params.end();
-    s.params["model"] = from_yaml ? it->second : c.world_model;
+    s.params["model"] = from_yaml ? it->second : ParamValue(c.world_model);
     if (from_yaml) s.base_dir = o.base_dir;  // the YAML's path resolves against its folder
   } else if (world == "idm") {
     s.name = "idm";
@@ -71,8 +71,8 @@ EpisodeOutcome run_episode(const PlanningEvalConfig& c, const std::string& yaml,
   ego.name = name;
   ego.params.erase("predictor");
   if (!predictor.empty()) ego.params["predictor"] = predictor;
-  for (const auto& [key, value] : c.ego_params) ego.params[key] = value;
-  if (control) ego.params["reward.adversarial_speed"] = "0";
+  for (const auto& [key, value] : c.ego_params) ego.params[key] = ParamValue::from_plain_scalar(value);
+  if (control) ego.params["reward.adversarial_speed"] = 0.0;
   env.agents.others = world_spec(world, env, c);
 
   EpisodeOutcome out;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "env/core/error.h"
+#include "tests/support/expect_error.h"
 #include "tests/support/scene_builder.h"
 
 namespace imapsim {
@@ -13,11 +14,23 @@ namespace {
 Env idm_env(int others) {
   EnvConfig c;
   c.name = "runner";
-  c.agents.ego = {"idm", {{"desired_speed_mps", "12"}}, {}};
+  c.agents.ego = {"idm", {{"desired_speed_mps", 12.0}}, {}};
   c.agents.others = {"constant_velocity", {}, {}};
   c.agents.others_radius_m = 100;
   c.episode_steps = 30;
   return Env(c, testing::busy_road_scenario(others));
+}
+
+TEST(EpisodeRunner, ControllersGetTheParamsWithTheirYamlTypes) {
+  const ControllerParams numbers = to_controller_params(ControllerSpec{"hard_brake", {{"decel_mps2", 3.0}}, {}});
+  EXPECT_EQ(numbers.get("decel_mps2", 0.0), 3.0);
+  // A quoted number is a string: a numeric parameter says so, naming itself and the value.
+  const ControllerParams quoted = to_controller_params(ControllerSpec{"hard_brake", {{"decel_mps2", "3"}}, {}});
+  EXPECT_HAS(testing::error_of([&] { quoted.get("decel_mps2", 0.0); }), "'decel_mps2' must be a number, got '3'");
+  const ControllerParams flags = to_controller_params(ControllerSpec{"cv", {{"yaw_rate_from_history", true}}, {}});
+  EXPECT_TRUE(flags.get_bool("yaw_rate_from_history", false));
+  const ControllerParams infinite = to_controller_params(ControllerSpec{"idm", {{"v", ParamValue::from_plain_scalar(".inf")}}, {}});
+  EXPECT_HAS(testing::error_of([&] { infinite.get("v", 0.0); }), "must be finite");
 }
 
 TEST(EpisodeRunner, DrivesEveryAgentWithItsController) {
@@ -96,7 +109,7 @@ TEST(EpisodeRunner, ExternalActionErrorsNameTheAgent) {
 }
 
 TEST(EpisodeRunner, NumericAndStringParams) {
-  const ControllerParams p = to_controller_params({"idm", {{"desired_speed_mps", "12.5"}, {"mode", "keep"}}, {}});
+  const ControllerParams p = to_controller_params({"idm", {{"desired_speed_mps", 12.5}, {"mode", "keep"}}, {}});
   EXPECT_EQ(p.numbers.at("desired_speed_mps"), 12.5);
   EXPECT_EQ(p.options.at("mode"), "keep");
 }

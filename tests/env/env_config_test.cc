@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <limits>
 
 #include "env/core/error.h"
 
@@ -47,8 +48,8 @@ observation: {max_agents: 8, agent_radius_m: 40, max_road_points: 100, road_radi
   EXPECT_EQ(c.seed, 9u);
   EXPECT_EQ(c.dynamics.max_accel_mps2, 4);
   EXPECT_EQ(c.agents.ego.name, "idm");
-  EXPECT_EQ(c.agents.ego.params.at("desired_speed_mps"), "12");
-  EXPECT_EQ(c.agents.ego.params.at("lane"), "keep");
+  EXPECT_EQ(c.agents.ego.params.at("desired_speed_mps"), ParamValue(12.0));
+  EXPECT_EQ(c.agents.ego.params.at("lane"), ParamValue("keep"));
   EXPECT_EQ(c.agents.others.name, "constant_velocity");
   EXPECT_EQ(c.agents.others_radius_m, 30);
   EXPECT_EQ(c.agents.others_types, (std::vector<AgentType>{AgentType::kVehicle, AgentType::kCyclist}));
@@ -58,6 +59,36 @@ observation: {max_agents: 8, agent_radius_m: 40, max_road_points: 100, road_radi
   EXPECT_TRUE(c.termination.on_offroad);
   EXPECT_EQ(c.observation.lidar_rays, 16);
   EXPECT_EQ(c.observation.size(), 7 + 8 * 13 + 100 * 12 + 16);
+}
+
+TEST(EnvConfig, ControllerParamsKeepTheirYamlTypes) {
+  const EnvConfig c = parse(R"(
+scene: a.json
+agents:
+  ego:
+    controller: idm
+    params: {a: 12, b: "12", c: 1.5e3, d: true, e: keep, f: 0x10, g: -.inf, h: '3', i: -7, j: False, k: 1.2.3,
+             reward: {lane: 0.5, mode: "0.5"}}
+)");
+  const auto& p = c.agents.ego.params;
+  EXPECT_EQ(p.at("a"), ParamValue(12.0));
+  EXPECT_EQ(p.at("b"), ParamValue("12"));  // quoted: a string, not a number
+  EXPECT_EQ(p.at("c"), ParamValue(1500.0));
+  EXPECT_EQ(p.at("d"), ParamValue(true));
+  EXPECT_EQ(p.at("e"), ParamValue("keep"));
+  EXPECT_EQ(p.at("f"), ParamValue(16.0));
+  ASSERT_TRUE(p.at("g").is_number());
+  EXPECT_EQ(p.at("g").number(), -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(p.at("h"), ParamValue("3"));
+  EXPECT_EQ(p.at("i"), ParamValue(-7.0));
+  EXPECT_EQ(p.at("j"), ParamValue(false));
+  EXPECT_EQ(p.at("k"), ParamValue("1.2.3"));
+  EXPECT_EQ(p.at("reward.lane"), ParamValue(0.5));
+  EXPECT_EQ(p.at("reward.mode"), ParamValue("0.5"));
+  EXPECT_EQ(ParamValue(0.1).to_string(), "0.1");
+  EXPECT_EQ(ParamValue(true).to_string(), "true");
+  EXPECT_EQ(ParamValue::from_plain_scalar("1e-3"), ParamValue(1e-3));
+  EXPECT_EQ(ParamValue::from_plain_scalar("inf"), ParamValue("inf"));  // YAML spells it .inf
 }
 
 TEST(EnvConfig, DefaultsLogReplayEverything) {
@@ -92,7 +123,7 @@ agents:
   // Every spec read from the file carries the folder its relative paths are written against.
   EXPECT_EQ(c.agents.others.base_dir, std::filesystem::path("/base"));
   EXPECT_EQ(c.agents.overrides.at(7).base_dir, std::filesystem::path("/base"));
-  EXPECT_EQ(resolve_data_path(c.agents.others.params.at("model"), c.agents.others.base_dir),
+  EXPECT_EQ(resolve_data_path(c.agents.others.params.at("model").string(), c.agents.others.base_dir),
             std::filesystem::path("/base/../models/m.pt"));
   EXPECT_EQ(resolve_data_path("/abs/m.pt", "/base"), std::filesystem::path("/abs/m.pt"));
   EXPECT_EQ(resolve_data_path("m.pt", ""), std::filesystem::path("m.pt"));  // no folder: working directory

@@ -112,7 +112,7 @@ TEST(ReactionTraining, HeadwayLossAsksTheFollowerToKeepItsDistance) {
   EXPECT_EQ(headway_loss(states, attr, present, {}, start, time_s, gap_m).item<double>(), 0.0);
   states[0][0][2][kX] = 10.0;  // the follower closes to a 5.5 m gap at the last step
   const double close = headway_loss(states, attr, present, {}, start, time_s, gap_m).item<double>();
-  EXPECT_NEAR(close, (12.0 - 5.5) * (12.0 - 5.5) / 6.0, 1e-4);  // one violating pair-step / 6 agent-steps
+  EXPECT_NEAR(close, (12.0 - 5.5 - 0.5) / 6.0, 1e-4);  // one violating pair-step (Huber, linear part) / 6 agent-steps
   // A car in the next lane (3.7 m to the left) or behind is not a leader.
   auto beside = states.clone();
   beside[0][1].select(-1, kY).fill_(3.7);
