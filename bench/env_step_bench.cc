@@ -2,7 +2,8 @@
 //   core:  the pure step (unicycle for every vehicle + FCL collisions and offroad), what planners
 //          and batch tools call;
 //   env:   Env::step, i.e. the same plus rewards, infos and every agent's vector observation
-//          (16 nearest agents, up to 1000 road points within 80 m).
+//          (16 nearest agents, up to 1000 road points within 80 m);
+//   setup: compiling a SceneModel versus an Env on a shared one.
 // Reported as agent-steps per second (items_per_second). Run: build/bench/imapsim_bench_env
 #include <benchmark/benchmark.h>
 
@@ -15,6 +16,7 @@
 #include "env/collision/collision_checker.h"
 #include "env/env.h"
 #include "env/io/scenario_loader.h"
+#include "env/scene_model.h"
 #include "env/step.h"
 
 namespace imapsim {
@@ -108,7 +110,26 @@ void BM_EnvStepWithObservations(benchmark::State& state) {
   state.counters["vehicles"] = static_cast<double>(env.possible_agents().size());
 }
 
+// What a new environment costs: compiling the scene (re-centring, FCL road edges, road index,
+// logged paths) versus an Env on an already compiled, shared SceneModel (its workspace only).
+void BM_CompileSceneModel(benchmark::State& state) {
+  const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+  const EnvConfig config = all_vehicles_simulated(s);
+  for (auto _ : state) benchmark::DoNotOptimize(SceneModel::compile(config, s));
+}
+
+void BM_EnvOnSharedModel(benchmark::State& state) {
+  const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+  const auto model = SceneModel::compile(all_vehicles_simulated(s), s);
+  for (auto _ : state) {
+    Env env(model);
+    benchmark::DoNotOptimize(env.possible_agents().data());
+  }
+}
+
 BENCHMARK(BM_CoreStep)->Arg(6)->Arg(36)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CompileSceneModel)->Arg(36)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EnvOnSharedModel)->Arg(36)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EnvStepWithObservations)->Arg(6)->Arg(36)->Arg(100)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
