@@ -57,6 +57,30 @@ TEST(Cli, RefusesToOverwriteWithoutForce) {
   EXPECT_NE(testing::read_file(json), "mine");
 }
 
+TEST(Cli, TraceJsonFingerprintsEveryStepAndRepeatsBitForBit) {
+  const fs::path a = testing::temp_dir() / "a.json", b = testing::temp_dir() / "b.json", c = testing::temp_dir() / "c.json";
+  for (const fs::path& out : {a, b})
+    ASSERT_EQ(imapsim("run scenarios/default.yaml --steps 6 --quiet --force --trace-json '" + out.string() + "'").code, 0);
+  ASSERT_EQ(imapsim("run scenarios/default.yaml --steps 3 --quiet --force --trace-json '" + c.string() + "'").code, 0);
+  const auto ja = nlohmann::json::parse(testing::read_file(a));
+  ASSERT_EQ(ja.size(), 7u);  // the reset state and 6 steps
+  EXPECT_EQ(ja[0]["step"], 10);
+  EXPECT_EQ(ja[0]["result"], "");
+  EXPECT_EQ(ja[6]["step"], 16);
+  for (std::size_t k = 1; k < ja.size(); ++k) {
+    EXPECT_EQ(ja[k]["state"].get<std::string>().size(), 16u);
+    EXPECT_NE(ja[k]["state"], ja[k - 1]["state"]);  // the world moves
+  }
+  EXPECT_EQ(testing::read_file(a), testing::read_file(b));
+  const auto jc = nlohmann::json::parse(testing::read_file(c));
+  ASSERT_EQ(jc.size(), 4u);
+  // A shorter run is a prefix: the same states, and the same results until its last step, which
+  // truncates the agents there (end flags and reasons are part of the result).
+  for (std::size_t k = 0; k < jc.size(); ++k) EXPECT_EQ(jc[k]["state"], ja[k]["state"]) << k;
+  for (std::size_t k = 0; k + 1 < jc.size(); ++k) EXPECT_EQ(jc[k]["result"], ja[k]["result"]) << k;
+  EXPECT_NE(jc[3]["result"], ja[3]["result"]);
+}
+
 TEST(Cli, DataFileLogReplaysEveryAgent) {
   const fs::path json = testing::temp_dir() / "m.json";
   const CliResult r = imapsim("run scenarios/womd/tfrecord-00132-of-00150_246.json.gz --steps 20 --quiet --metrics-json '" +
