@@ -64,7 +64,7 @@ SceneModel::SceneModel(EnvConfig config, Scenario scenario)
   observer_ = std::make_unique<ObservationBuilder>(s, config_.observation);
   observation_space_ = imapsim::observation_space(config_.observation);
   action_space_ = imapsim::action_space(config_.dynamics);
-  paths_from(start);
+  default_paths_ = &paths_from(start);
 }
 
 SceneModel::~SceneModel() = default;
@@ -90,6 +90,9 @@ std::vector<AgentId> SceneModel::simulated_at(int step) const {
 }
 
 const std::vector<LoggedPath>& SceneModel::paths_from(int start_step) const {
+  // Every step asks for its episode's paths: the config's start step (almost every episode)
+  // is answered without the lock; compile() built it, and map entries never move.
+  if (default_paths_ != nullptr && start_step == config_.start_step) return *default_paths_;
   const std::lock_guard lock(paths_mutex_);
   auto it = paths_.find(start_step);
   if (it == paths_.end()) {
@@ -102,10 +105,7 @@ const std::vector<LoggedPath>& SceneModel::paths_from(int start_step) const {
 }
 
 std::shared_ptr<const SceneModel> load_scene_model(const EnvConfig& config) {
-  std::vector<Scenario> scenes = load_scenarios(config.scene);
-  if (scenes.size() != 1)
-    IMAPSIM_FAIL(config.scene, ": holds ", scenes.size(), " scenes; name one (FILE.tfrecord:INDEX or FILE.tfrecord@ID)");
-  return SceneModel::compile(config, std::move(scenes.front()));
+  return SceneModel::compile(config, load_scenario(config.scene));
 }
 
 }  // namespace imapsim

@@ -84,6 +84,7 @@ class SceneModel {
   BoxSpace observation_space_, action_space_;
   mutable std::mutex paths_mutex_;
   mutable std::map<int, std::vector<LoggedPath>> paths_;  // by start step; entries never move
+  const std::vector<LoggedPath>* default_paths_ = nullptr;  // paths_[config_.start_step]
 };
 
 // Loads config.scene (one scene: a TFRecord needs FILE:INDEX or FILE@ID) and compiles it.

@@ -66,8 +66,8 @@ struct LoadOptions {
   int max_scenes = 0;
 };
 
-// Loads the one scene at `path` (any registered format). Throws Error when the file holds
-// several scenes (name one with a selector via load_scenarios) or is not a scene.
+// Loads the one scene at `path` (any registered format; a spec with a selector such as
+// FILE.tfrecord:INDEX works too). Throws Error when it names several scenes or is not a scene.
 Scenario load_scenario(const std::filesystem::path& path, const LoadOptions& options = {});
 
 // Loads every scene `spec` names: a path, optionally with a format's selector (see above).

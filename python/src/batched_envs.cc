@@ -21,12 +21,7 @@ BatchedEnvs::BatchedEnvs(const std::vector<EnvConfig>& configs, const ControlSpe
     auto model = std::find_if(models.begin(), models.end(), [&](const auto& m) { return m.first == c; });
     if (model == models.end()) {
       auto it = scenes.find(c.scene);
-      if (it == scenes.end()) {
-        std::vector<Scenario> loaded = load_scenarios(c.scene);
-        if (loaded.size() != 1)
-          IMAPSIM_FAIL(c.scene, ": holds ", loaded.size(), " scenes; name one (FILE.tfrecord:INDEX or FILE.tfrecord@ID)");
-        it = scenes.emplace(c.scene, std::move(loaded.front())).first;
-      }
+      if (it == scenes.end()) it = scenes.emplace(c.scene, load_scenario(c.scene)).first;
       models.emplace_back(c, driven_model(c, &it->second, control));
       model = std::prev(models.end());
     }

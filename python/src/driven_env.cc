@@ -16,13 +16,7 @@ inline constexpr const char* kPython = "python";
 
 DrivenModel driven_model(EnvConfig config, const Scenario* scenario, const ControlSpec& control) {
   std::optional<Scenario> loaded;
-  if (!scenario) {
-    std::vector<Scenario> scenes = load_scenarios(config.scene);
-    if (scenes.size() != 1)
-      IMAPSIM_FAIL(config.scene, ": holds ", scenes.size(), " scenes; name one (FILE.tfrecord:INDEX or FILE.tfrecord@ID)");
-    loaded.emplace(std::move(scenes.front()));
-    scenario = &*loaded;
-  }
+  if (!scenario) scenario = &loaded.emplace(load_scenario(config.scene));
   if (control.mode == ControlMode::kEgo && config.agents.ego.name == kLogReplay)
     config.agents.ego = ControllerSpec{kPython, {}, {}};
   // The YAML's assignment decides which agents are simulated; a first model reads it off.

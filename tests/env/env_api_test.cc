@@ -10,6 +10,7 @@
 #include "env/core/error.h"
 #include "env/env.h"
 #include "tests/support/scene_builder.h"
+#include "tests/support/synthetic_config.h"
 #include "tests/support/state_hash.h"
 #include "tests/support/test_data.h"
 
@@ -88,15 +89,7 @@ std::vector<std::uint64_t> check_parallel_api(Env& env, std::uint64_t seed) {
   return hashes;
 }
 
-Env synthetic_env(int others = 6) {
-  EnvConfig c;
-  c.name = "synthetic";
-  c.agents.ego.name = "any";
-  c.agents.others.name = "any";
-  c.agents.others_radius_m = 100;
-  c.episode_steps = 60;
-  return Env(c, testing::busy_road_scenario(others));
-}
+Env synthetic_env(int others = 6) { return Env(testing::synthetic_env_config(), testing::busy_road_scenario(others)); }
 
 TEST(EnvApi, SyntheticSceneFollowsTheParallelApi) {
   Env env = synthetic_env();

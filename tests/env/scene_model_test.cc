@@ -16,17 +16,14 @@
 #include "env/step_workspace.h"
 #include "tests/support/expect_error.h"
 #include "tests/support/scene_builder.h"
+#include "tests/support/synthetic_config.h"
 
 namespace imapsim {
 namespace {
 
+// The engine tests' synthetic config with every reward term, offroad termination and lidar on.
 EnvConfig synthetic_config(int lidar_rays = 16) {
-  EnvConfig c;
-  c.name = "synthetic";
-  c.agents.ego.name = "any";
-  c.agents.others.name = "any";
-  c.agents.others_radius_m = 100;
-  c.episode_steps = 60;
+  EnvConfig c = testing::synthetic_env_config();
   c.rewards.action_l2 = -0.01;
   c.rewards.log_divergence = -0.1;
   c.termination.on_offroad = true;
