@@ -115,7 +115,7 @@ bool EpisodeRunner::step(const AgentMap<Action>& external_actions) {
       if (!group_stats.empty()) stats[id] = group_stats;
     }
   }
-  last_ = env_.step(actions);
+  env_.step(actions, last_);  // reuses last_'s observation buffers
   for (auto& [id, s] : stats)
     if (auto it = last_.infos.find(id); it != last_.infos.end()) it->second.extra = std::move(s);
   for (const auto& [id, reward] : last_.rewards) returns_[id] += reward;

@@ -16,6 +16,7 @@
 #include "env/collision/collision_checker.h"
 #include "env/env.h"
 #include "env/io/scenario_loader.h"
+#include "env/observation.h"
 #include "env/scene_model.h"
 #include "env/step.h"
 
@@ -89,10 +90,15 @@ void BM_CoreStep(benchmark::State& state) {
   state.counters["tracks"] = n;
 }
 
+// Env::step with every simulated agent's observation. Arg 1 says which overload: 0 returns a new
+// StepResult each step (allocating and zeroing every observation), 1 writes into one reused
+// StepResult (what a training loop or the Python VectorEnv does).
 void BM_EnvStepWithObservations(benchmark::State& state) {
   const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+  const bool reuse = state.range(1) != 0;
   Env env(all_vehicles_simulated(s), s);
   AgentMap<Action> actions;
+  StepResult result;
   std::int64_t agent_steps = 0;
   env.reset(0);
   for (auto _ : state) {
@@ -104,10 +110,38 @@ void BM_EnvStepWithObservations(benchmark::State& state) {
     actions.clear();
     for (AgentId id : env.agents()) actions[id] = Action{0.5, 0.05};
     agent_steps += static_cast<std::int64_t>(actions.size());
-    benchmark::DoNotOptimize(env.step(actions));
+    if (reuse) {
+      env.step(actions, result);
+      benchmark::DoNotOptimize(result.observations.size());
+    } else {
+      benchmark::DoNotOptimize(env.step(actions));
+    }
   }
   state.SetItemsProcessed(agent_steps);
   state.counters["vehicles"] = static_cast<double>(env.possible_agents().size());
+}
+
+// One agent's observation alone (ObservationBuilder::build over every simulated agent of the
+// reset state), with arg 1 road points (80 m), to split the observation's cost between the
+// nearest-agent part and the road part.
+void BM_ObservationBuild(benchmark::State& state) {
+  const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+  EnvConfig config = all_vehicles_simulated(s);
+  config.observation.max_road_points = static_cast<int>(state.range(1));
+  Env env(config, s);
+  env.reset(0);
+  const ObservationBuilder& observer = env.model()->observer();
+  std::vector<int> agents;
+  for (AgentId id : env.agents()) agents.push_back(env.track_index(id));
+  // One buffer per agent, as Env::step writes them.
+  std::vector<std::vector<float>> out(agents.size(), std::vector<float>(observer.config().size()));
+  ObservationScratch scratch;
+  for (auto _ : state)
+    for (std::size_t k = 0; k < agents.size(); ++k) {
+      observer.build(env.state(), agents[k], {}, out[k], scratch);
+      benchmark::DoNotOptimize(out[k].data());
+    }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(agents.size()));
 }
 
 // What a new environment costs: compiling the scene (re-centring, FCL road edges, road index,
@@ -128,9 +162,16 @@ void BM_EnvOnSharedModel(benchmark::State& state) {
 }
 
 BENCHMARK(BM_CoreStep)->Arg(6)->Arg(36)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ObservationBuild)
+    ->ArgsProduct({{36}, {0, 1000}})
+    ->ArgNames({"vehicles", "road_points"})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CompileSceneModel)->Arg(36)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EnvOnSharedModel)->Arg(36)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_EnvStepWithObservations)->Arg(6)->Arg(36)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_EnvStepWithObservations)
+    ->ArgsProduct({{6, 36, 100}, {0, 1}})
+    ->ArgNames({"vehicles", "reuse"})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace imapsim

@@ -18,6 +18,17 @@ std::string describe_action(const Action& a) {
   return detail::concat("accel_mps2=", a.accel_mps2, ", yaw_rate_radps=", a.yaw_rate_radps);
 }
 
+// Erases the entries whose key is not in `ids` (sorted), keeping the others' storage.
+template <typename T>
+void keep_only(AgentMap<T>& map, const std::vector<AgentId>& ids) {
+  auto want = ids.begin();
+  for (auto it = map.begin(); it != map.end();) {
+    while (want != ids.end() && *want < it->first) ++want;
+    if (want != ids.end() && *want == it->first) ++it;
+    else it = map.erase(it);
+  }
+}
+
 }  // namespace
 
 Env::Env(std::shared_ptr<const SceneModel> model) : model_(std::move(model)) {
@@ -137,6 +148,12 @@ ResetResult Env::reset(std::optional<std::uint64_t> seed, const ResetOptions& op
 }
 
 StepResult Env::step(const AgentMap<Action>& actions) {
+  StepResult out;
+  step(actions, out);
+  return out;
+}
+
+void Env::step(const AgentMap<Action>& actions, StepResult& out) {
   if (closed_) IMAPSIM_FAIL("Env: step() after close()");
   if (history_.empty()) IMAPSIM_FAIL("Env: call reset() before step()");
   if (done()) IMAPSIM_FAIL("Env: step() after the episode ended; call reset()");
@@ -163,8 +180,15 @@ StepResult Env::step(const AgentMap<Action>& actions) {
   update_lidar();
   const EnvState& st = history_.back();
 
-  StepResult out;
-  std::vector<AgentId> still_live;
+  // Entries of agents that were live before this step stay (their buffers are reused); any other
+  // entry a reused result carries is dropped.
+  keep_only(out.observations, agents_);
+  keep_only(out.rewards, agents_);
+  keep_only(out.terminated, agents_);
+  keep_only(out.truncated, agents_);
+  keep_only(out.infos, agents_);
+  std::vector<AgentId>& still_live = still_live_;
+  still_live.clear();
   for (AgentId id : agents_) {
     const int i = m.track_index(id);
     const EndReason reason = outcome.end_reasons[i];
@@ -174,6 +198,8 @@ StepResult Env::step(const AgentMap<Action>& actions) {
     info.applied_action = st.actions[i];
     info.collided = st.collided[i];
     info.offroad = st.offroad[i];
+    info.collided_with.clear();
+    info.extra.clear();
     for (const auto& [p, q] : st.collision_pairs)
       if (p == i || q == i) info.collided_with.push_back(s.tracks[p == i ? q : p].id);
     info.end_reason = end_reason_name(reason);
@@ -183,8 +209,7 @@ StepResult Env::step(const AgentMap<Action>& actions) {
     observe(id, out.observations[id]);
     if (reason == EndReason::kNone) still_live.push_back(id);
   }
-  agents_ = std::move(still_live);
-  return out;
+  agents_.swap(still_live);
 }
 
 void Env::close() { closed_ = true; }

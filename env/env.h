@@ -84,6 +84,10 @@ class Env {
 
   ResetResult reset(std::optional<std::uint64_t> seed = std::nullopt, const ResetOptions& options = {});
   StepResult step(const AgentMap<Action>& actions);
+  // The same, written into `out`: entries of agents that are no longer live are removed, the
+  // others overwritten in place, so a loop that keeps one StepResult reuses its observation
+  // buffers instead of allocating and zeroing them every step (48 KB per agent by default).
+  void step(const AgentMap<Action>& actions, StepResult& out);
   void close();
 
   const std::vector<AgentId>& agents() const { return agents_; }
@@ -137,7 +141,7 @@ class Env {
   std::shared_ptr<const SceneModel> model_;
   std::unique_ptr<StepWorkspace> workspace_;
   std::unique_ptr<FrameRenderer> renderer_;
-  std::vector<AgentId> possible_agents_, agents_;
+  std::vector<AgentId> possible_agents_, agents_, still_live_;
   std::vector<EnvState> history_;
   std::vector<double> ego_nearest_m_;
   std::vector<Action> actions_;  // per track, this step's

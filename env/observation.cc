@@ -1,6 +1,7 @@
 #include "env/observation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -92,7 +93,12 @@ struct ObservationBuilder::RoadIndex {
     double lower_bound_m;  // distance from anywhere in the centre cell to anywhere in this cell
   };
   static constexpr double kCell = 5.0;
+  static constexpr int kChunk = 32;
   std::vector<Point> points;      // sorted by cell
+  std::vector<double> xs, ys;     // points' coordinates again, contiguous for the scan
+  // A road point's features after its geometry: the type's one-hot code and the present flag.
+  std::array<std::array<float, kRoadFeatures - 4>, kNumRoadTypes> type_tail{};
+  std::size_t max_cell_points = 0;
   std::vector<int> cell_start;    // size nx*ny + 1
   std::vector<CellOffset> offsets;  // cells within the radius, by lower bound
   double min_x = 0, min_y = 0;
@@ -112,6 +118,7 @@ struct ObservationBuilder::RoadIndex {
         raw.push_back({pts[i], dir, static_cast<int>(line.type)});
       }
     }
+    for (int t = 0; t < kNumRoadTypes; ++t) type_tail[t][t] = type_tail[t][kNumRoadTypes] = 1.0f;
     if (raw.empty()) return;
     double max_x = -std::numeric_limits<double>::infinity(), max_y = max_x;
     min_x = min_y = std::numeric_limits<double>::infinity();
@@ -131,6 +138,11 @@ struct ObservationBuilder::RoadIndex {
     points.resize(raw.size());
     std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < raw.size(); ++i) points[fill[cell_of[i]]++] = raw[i];
+    xs.resize(points.size());
+    ys.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) xs[i] = points[i].p.x, ys[i] = points[i].p.y;
+    for (std::size_t c = 0; c + 1 < cell_start.size(); ++c)
+      max_cell_points = std::max<std::size_t>(max_cell_points, cell_start[c + 1] - cell_start[c]);
 
     const int k = static_cast<int>(std::ceil(radius_m / kCell)) + 1;
     for (int dy = -k; dy <= k; ++dy)
@@ -146,35 +158,168 @@ struct ObservationBuilder::RoadIndex {
   int cell_y(double y) const { return std::clamp(static_cast<int>((y - min_y) / kCell), 0, ny - 1); }
   int cell_index(int ix, int iy) const { return iy * nx + ix; }
 
-  // Indices of the (at most) `max_points` nearest points within `radius_m` of p, unordered.
-  // Keys pack (float distance^2, index) into one integer: non-negative floats order like their
-  // bit patterns, so selecting on the key selects by distance with ties broken by index.
-  void nearest(Vec2 p, double radius_m, int max_points, std::vector<std::uint64_t>& out) const {
-    out.clear();
-    if (points.empty() || max_points <= 0) return;
+  // Indices of the (at most) `max_points` nearest points within `radius_m` of p, in scan order,
+  // in the first (returned) entries of `buffer`, which is only ever grown, so a reused one is not
+  // cleared again. Keys pack (float distance^2, index) into one integer: non-negative floats
+  // order like their bit patterns, so the selected set is the max_points smallest keys, by
+  // distance with ties broken by index.
+  //
+  // `bound_m` (<= radius_m) is a guess of the max_points-th nearest distance. Any guess gives
+  // the same answer: if at least max_points points lie within it, the nearest max_points all do
+  // and only cells within it are read; if not, the query is rerun with the radius. A good guess
+  // (the last step's distance plus how far the agent moved) skips almost all of the selection.
+  // `within_m` is a guess of a distance that at most max_points points are nearer than (0: none);
+  // it only decides how much of the selection is exact work. `reach_m` returns the
+  // max_points-th nearest distance (radius_m when fewer points are there).
+  std::size_t nearest(Vec2 p, double radius_m, double bound_m, double within_m, int max_points,
+                      std::vector<std::uint64_t>& buffer, double& reach_m) const {
+    reach_m = radius_m;
+    if (points.empty() || max_points <= 0) return 0;
+    const std::size_t keep = static_cast<std::size_t>(max_points);
+    // Room for one whole cell past the pruning threshold, twice (the selection works on a copy).
+    const std::size_t room = 2 * keep + max_cell_points;
+    if (buffer.size() < 2 * room) buffer.resize(2 * room);
+    std::uint64_t* keys = buffer.data();
+    const float radius2 = static_cast<float>(radius_m * radius_m);
+    // A bound below the radius is a guess already near the answer: pruning at keep would only
+    // repeat it.
+    const bool guessed = bound_m < radius_m;
+    std::size_t n = scan(p, std::min(radius2, static_cast<float>(bound_m * bound_m)), guessed ? 2 * keep : keep, keep, keys);
+    if (n < keep && guessed) n = scan(p, radius2, keep, keep, keys);
+    if (n < keep) return n;
+    float kth2 = 0;
+    if (n == keep) {
+      kth2 = distance2(*std::max_element(keys, keys + keep));
+    } else {
+      // Select on a copy, then keep the chosen keys in scan order (cells nearest first, then
+      // along the polyline): that order is a function of p alone, whatever bound was guessed.
+      std::uint64_t* copy = keys + room;
+      std::copy(keys, keys + n, copy);
+      // Keys nearer than `within_m` are all kept; when that holds (it should, see the caller)
+      // only the ring beyond it needs an exact selection, else a full one.
+      const auto within2 = static_cast<float>(within_m * within_m);
+      std::size_t lo = 0;
+      for (std::size_t i = 0; i < n; ++i) {  // branchless partition, as in select_smallest
+        const std::uint64_t k = copy[i];
+        copy[i] = copy[lo];
+        copy[lo] = k;
+        lo += distance2(k) < within2;
+      }
+      if (lo <= keep) std::nth_element(copy + lo, copy + (keep - 1), copy + n);
+      else select_smallest(copy, n, keep, radius2);
+      const std::uint64_t kth = copy[keep - 1];  // the keep-th smallest key
+      std::size_t m = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        keys[m] = keys[i];
+        m += keys[i] <= kth;
+      }
+      IMAPSIM_CHECK(m == keep);
+      kth2 = distance2(kth);
+    }
+    reach_m = std::sqrt(static_cast<double>(kth2));
+    return keep;
+  }
+
+  // Keys of the points within sqrt(cutoff2) of p (cells in order of their lower bound) into
+  // keys[0, n), returns n. The scan writes every point's key and advances only past those inside
+  // the cutoff (no branch per point); once `first_prune` are pending, and again at twice `keep`,
+  // prune_to tightens the cutoff.
+  std::size_t scan(Vec2 p, float cutoff2, std::size_t first_prune, std::size_t keep, std::uint64_t* keys) const {
+    std::size_t n = 0, prune_at = first_prune;
     // Offsets are relative to p's cell; p may lie outside the grid, so unclamped cell coordinates.
     const int px = static_cast<int>(std::floor((p.x - min_x) / kCell));
     const int py = static_cast<int>(std::floor((p.y - min_y) / kCell));
-    float cutoff2 = static_cast<float>(radius_m * radius_m);
-    bool tightened = false;
+    const double* x = xs.data();
+    const double* y = ys.data();
     for (const CellOffset& o : offsets) {
-      if (o.lower_bound_m * o.lower_bound_m > cutoff2) break;
+      // The relative margin keeps a point whose rounded distance equals the cutoff.
+      if (o.lower_bound_m * o.lower_bound_m > cutoff2 * (1.0 + 1e-6)) break;
       const int ix = px + o.dx, iy = py + o.dy;
       if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
       const int c = cell_index(ix, iy);
-      for (int i = cell_start[c]; i < cell_start[c + 1]; ++i) {
-        const double dx = points[i].p.x - p.x, dy = points[i].p.y - p.y;
-        const auto d2 = static_cast<float>(dx * dx + dy * dy);
-        if (d2 <= cutoff2) out.push_back(key(d2, i));
+      const int end = cell_start[c + 1];
+      // Distances first, in a loop the compiler vectorises, then the keys.
+      for (int i = cell_start[c]; i < end; i += kChunk) {
+        const int m = std::min(kChunk, end - i);
+        float d2[kChunk];
+        for (int j = 0; j < m; ++j) {
+          const double dx = x[i + j] - p.x, dy = y[i + j] - p.y;
+          d2[j] = static_cast<float>(dx * dx + dy * dy);
+        }
+        for (int j = 0; j < m; ++j) {
+          keys[n] = key(d2[j], i + j);
+          n += d2[j] <= cutoff2;
+        }
       }
-      // Once there are enough points, the max_points-th distance bounds what later cells can add.
-      if (!tightened && out.size() >= static_cast<std::size_t>(max_points)) {
-        select(out, max_points);
-        cutoff2 = distance2(out[max_points - 1]);
-        tightened = true;
+      if (n >= prune_at) {
+        n = prune_to(keys, n, keep, cutoff2);
+        prune_at = 2 * keep;
       }
     }
-    select(out, max_points);
+    return n;
+  }
+
+  // Distance buckets for selection: monotone in d2 (a positive scale, then truncation), so every
+  // key of a lower bucket is smaller than every key of a higher one.
+  static constexpr int kBuckets = 256;
+  static int bucket_of(std::uint64_t k, float scale) {
+    return std::min(kBuckets - 1, static_cast<int>(distance2(k) * scale));
+  }
+  // The bucket holding the keep-th smallest of keys[0, n) (n >= keep, all d2 <= limit2) and the
+  // number of keys in lower buckets.
+  static std::pair<int, std::size_t> boundary_bucket(const std::uint64_t* keys, std::size_t n, std::size_t keep,
+                                                     float scale) {
+    std::array<std::uint32_t, kBuckets> count{};
+    for (std::size_t i = 0; i < n; ++i) ++count[bucket_of(keys[i], scale)];
+    std::size_t below = 0;
+    int b = 0;
+    while (below + count[b] < keep) below += count[b++];
+    return {b, below};
+  }
+  static float scale_for(float limit2) { return limit2 > 0 ? kBuckets / limit2 : 0.0f; }
+  // Drops the keys beyond the boundary bucket's upper edge (none of the keep smallest) and lowers
+  // cutoff2 to that edge. Returns the keys left.
+  static std::size_t prune_to(std::uint64_t* keys, std::size_t n, std::size_t keep, float& cutoff2) {
+    const float scale = scale_for(cutoff2);
+    if (scale == 0.0f) return n;
+    const int b = boundary_bucket(keys, n, keep, scale).first;
+    if (b == kBuckets - 1) return n;
+    // The edge is widened by a relative 1e-5 against the rounding of d2 * scale.
+    cutoff2 = std::min(cutoff2, static_cast<float>((b + 1) / static_cast<double>(scale) * (1 + 1e-5)));
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      keys[m] = keys[i];
+      m += distance2(keys[i]) <= cutoff2;
+    }
+    return m;
+  }
+  // Leaves the keep smallest of keys[0, n) in keys[0, keep): the keys of buckets below the
+  // boundary are all kept, so only the boundary bucket needs an exact selection.
+  static void select_smallest(std::uint64_t* keys, std::size_t n, std::size_t keep, float limit2) {
+    const float scale = scale_for(limit2);
+    if (scale == 0.0f) {  // every key at distance 0: the index alone decides
+      std::nth_element(keys, keys + (keep - 1), keys + n);
+      return;
+    }
+    const auto [b, below] = boundary_bucket(keys, n, keep, scale);
+    // Two branchless partitions (a swap every step, the front advancing when the key belongs
+    // there): the bucket of a key is as good as random, so a branch on it would mispredict.
+    std::size_t lo = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t k = keys[i];
+      keys[i] = keys[lo];
+      keys[lo] = k;
+      lo += bucket_of(k, scale) < b;
+    }
+    std::size_t hi = lo;
+    for (std::size_t i = lo; i < n; ++i) {
+      const std::uint64_t k = keys[i];
+      keys[i] = keys[hi];
+      keys[hi] = k;
+      hi += bucket_of(k, scale) == b;
+    }
+    IMAPSIM_CHECK(lo == below && hi >= keep);
+    std::nth_element(keys + lo, keys + (keep - 1), keys + hi);
   }
   static std::uint64_t key(float d2, int index) {
     std::uint32_t bits;
@@ -188,11 +333,6 @@ struct ObservationBuilder::RoadIndex {
     return d2;
   }
   static int index_of(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
-  static void select(std::vector<std::uint64_t>& keys, int n) {
-    if (static_cast<int>(keys.size()) <= n) return;
-    std::nth_element(keys.begin(), keys.begin() + (n - 1), keys.end());
-    keys.resize(n);
-  }
 };
 
 ObservationBuilder::ObservationBuilder(const Scenario& scenario, const ObservationConfig& config)
@@ -259,22 +399,42 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
 
   // Road points within the radius; the nearest max_road_points when there are more.
   std::vector<std::uint64_t>& pts = scratch.road_points;
-  roads_->nearest(me.position(), c.road_radius_m, c.max_road_points, pts);
+  if (scratch.road_reach.size() < tracks.size()) scratch.road_reach.resize(tracks.size());
+  ObservationScratch::RoadReach& reach = scratch.road_reach[index];
+  // The distance to the max_road_points-th nearest point changes by no more than the agent
+  // moved (triangle inequality), so the last one bounds it on both sides.
+  const double moved = reach.distance_m < 0 ? 0 : (me.position() - reach.from).norm();
+  const double bound = reach.distance_m < 0 ? c.road_radius_m : reach.distance_m + moved + 1e-3;
+  const double within = reach.distance_m < 0 ? 0 : std::max(0.0, reach.distance_m - moved - 1e-3);
+  double reach_m = 0;
+  const std::size_t num_points = roads_->nearest(me.position(), c.road_radius_m, std::min(bound, c.road_radius_m),
+                                                 within, c.max_road_points, pts, reach_m);
+  reach = {me.position(), reach_m};
   const auto rrf = static_cast<float>(c.road_radius_m);
-  for (std::size_t n = 0; n < pts.size(); ++n) {
-    const auto& q = roads_->points[RoadIndex::index_of(pts[n])];
-    float* p = o + n * kRoadFeatures;
-    std::fill(p + 4, p + kRoadFeatures, 0.0f);
-    const Vec2 rel = frame.point(q.p);
-    const Vec2 dir = frame.vector(q.dir);
-    p[0] = clampf(rel.x, -rrf, rrf);
-    p[1] = clampf(rel.y, -rrf, rrf);
-    p[2] = clampf(dir.x, -1, 1);
-    p[3] = clampf(dir.y, -1, 1);
-    p[4 + q.type] = 1.0f;
-    p[4 + kNumRoadTypes] = 1.0f;
+  // Two points' coordinates per vector: the same products and sums as Frame::point and
+  // Frame::vector, in the same order, so the result is bit for bit theirs.
+  using V2d = double __attribute__((vector_size(16)));
+  using V4f = float __attribute__((vector_size(16)));
+  const V2d origin = {frame.x, frame.y}, cs = {frame.c, -frame.s}, sc = {frame.s, frame.c};
+  const V4f lo = {-rrf, -rrf, -1.0f, -1.0f}, hi = {rrf, rrf, 1.0f, 1.0f};
+  const RoadIndex::Point* road_points = roads_->points.data();
+  for (std::size_t n = 0; n < num_points; ++n) {
+    const auto& q = road_points[RoadIndex::index_of(pts[n])];
+    V2d d, u;
+    std::memcpy(&d, &q.p, sizeof d);
+    std::memcpy(&u, &q.dir, sizeof u);
+    d -= origin;
+    const V2d rel = V2d{d[0], d[0]} * cs + V2d{d[1], d[1]} * sc;
+    const V2d dir = V2d{u[0], u[0]} * cs + V2d{u[1], u[1]} * sc;
+    V4f f = {static_cast<float>(rel[0]), static_cast<float>(rel[1]), static_cast<float>(dir[0]),
+             static_cast<float>(dir[1])};
+    f = f < lo ? lo : f;  // std::clamp's order of tests
+    f = hi < f ? hi : f;
+    float* row = o + n * kRoadFeatures;
+    std::memcpy(row, &f, sizeof f);
+    std::memcpy(row + 4, roads_->type_tail[q.type].data(), sizeof(float) * (kRoadFeatures - 4));
   }
-  std::fill(o + pts.size() * kRoadFeatures, o + c.max_road_points * kRoadFeatures, 0.0f);
+  std::fill(o + num_points * kRoadFeatures, o + c.max_road_points * kRoadFeatures, 0.0f);
   o += c.max_road_points * kRoadFeatures;
 
   const auto lr = static_cast<float>(c.lidar_range_m);

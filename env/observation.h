@@ -7,8 +7,10 @@
 //                                          first: dx, dy, cos dphi, sin dphi, vx, vy, length,
 //                                          width, type one-hot(4), present flag
 //   then max_road_points x kRoadFeatures   road-graph points within road_radius_m (the nearest
-//                                          ones when there are more): dx, dy, ux, uy (unit
-//                                          direction to the next point), type one-hot(7), flag
+//                                          ones when there are more), by 5 m grid cell
+//                                          (nearest cells first), then along their polyline:
+//                                          dx, dy, ux, uy (unit direction to the next point),
+//                                          type one-hot(7), flag
 //   then lidar_rays                        ray-cast ranges in metres (optional)
 // Missing entries are all zero (flag 0). Values are clamped into the declared Box bounds.
 #include <cstdint>
@@ -54,9 +56,16 @@ BoxSpace action_space(const DynamicsConfig& dynamics);  // [accel, yaw rate]
 
 // Scratch space of ObservationBuilder::build, owned by the caller (one per thread) so that the
 // hot path allocates nothing and the builder stays immutable and shareable.
+// It also remembers, per track, how far the agent's nearest road points reached at its last
+// observation: a bound for the next query that changes its cost, never its result.
 struct ObservationScratch {
+  struct RoadReach {
+    Vec2 from;
+    double distance_m = -1;  // < 0: none yet
+  };
   std::vector<std::pair<double, int>> near;  // (squared distance, agent index)
   std::vector<std::uint64_t> road_points;
+  std::vector<RoadReach> road_reach;         // by track index
 };
 
 // Builds observations for one scene. Holds a grid index of road points built once; build() is

@@ -173,6 +173,37 @@ TEST(EnvApi, TwoInstancesWithTheSameSeedAreBitIdenticalAtEveryStep) {
   EXPECT_NE(check_parallel_api(c, 12), ha);  // other random actions, other episode
 }
 
+// step(actions, out) reuses out's buffers: it must return exactly what step(actions) returns,
+// drop the entries of agents that finished (and anything else `out` held), and keep returning
+// it as agents leave. Random actions on the busy road end some agents early (collisions).
+TEST(EnvApi, StepIntoAReusedResultEqualsANewResult) {
+  Env a = synthetic_env(8), b = synthetic_env(8);
+  a.reset(5);
+  b.reset(5);
+  StepResult reused;
+  reused.observations[999999] = Observation(3, 1.0f);  // a stale entry of no agent
+  reused.infos[999999].collided_with = {1, 2};
+  std::mt19937_64 rng(5);
+  int steps = 0;
+  std::size_t fewest_live = a.agents().size();
+  while (!a.done()) {
+    const AgentMap<Action> actions = random_actions(a, rng);
+    const StepResult fresh = a.step(actions);
+    b.step(actions, reused);
+    ASSERT_EQ(keys_of(reused.observations), keys_of(fresh.observations)) << "step " << steps;
+    ASSERT_EQ(keys_of(reused.infos), keys_of(fresh.infos)) << "step " << steps;
+    EXPECT_EQ(testing::hash_step(reused), testing::hash_step(fresh)) << "step " << steps;
+    for (const auto& [id, info] : fresh.infos) {
+      EXPECT_EQ(reused.infos.at(id).collided_with, info.collided_with) << "agent " << id;
+      EXPECT_EQ(reused.infos.at(id).end_reason, info.end_reason) << "agent " << id;
+    }
+    fewest_live = std::min(fewest_live, a.agents().size());
+    ++steps;
+  }
+  EXPECT_TRUE(b.done());
+  EXPECT_LT(fewest_live, a.possible_agents().size()) << "no agent finished early: the removal was not exercised";
+}
+
 TEST(EnvApi, CollisionTerminatesAndRemovesTheAgent) {
   // Ego at 10 m/s straight into a parked car 8 m ahead on its lane.
   std::vector<Track> tracks{testing::straight_track(1, 0, 0, 10.0), testing::straight_track(2, 8, 0, 0.0)};

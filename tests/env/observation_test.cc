@@ -2,10 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
 
+#include "env/io/scenario_loader.h"
 #include "env/step.h"
 #include "tests/support/scene_builder.h"
+#include "tests/support/test_data.h"
 
 namespace imapsim {
 namespace {
@@ -93,6 +100,115 @@ TEST(Observation, KeepsTheNearestRoadPointsWhenThereAreMore) {
     const float* p = obs.data() + kSelfFeatures + k * kRoadFeatures;
     EXPECT_EQ(p[4 + kNumRoadTypes], 1.0f);
     EXPECT_LE(std::hypot(p[0], p[1]), 2.73);  // lane x = 0, +-2 (<= 2 m), edge (0, -1.85), (+-2, -1.85)
+  }
+}
+
+// The road section written the slow, obvious way: every road point within the radius, its
+// features in double precision through the agent frame, the nearest `keep` by (float squared
+// distance). Rows are returned sorted, with their float squared distances.
+struct ReferenceRow {
+  float d2;
+  std::array<float, kRoadFeatures> row;
+};
+std::vector<ReferenceRow> reference_road_rows(const Scenario& s, const AgentState& me, const ObservationConfig& c) {
+  std::vector<ReferenceRow> rows;
+  const double cs = me.cos_heading, sn = me.sin_heading, rr = c.road_radius_m;
+  for (const auto& line : s.road_graph.polylines()) {
+    const auto& pts = line.points_m;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const double dx = pts[i].x - me.x_m, dy = pts[i].y - me.y_m;
+      const auto d2 = static_cast<float>(dx * dx + dy * dy);
+      if (d2 > static_cast<float>(rr * rr)) continue;
+      Vec2 dir{0, 0};
+      if (pts.size() > 1) {
+        const Vec2 d = i + 1 < pts.size() ? pts[i + 1] - pts[i] : pts[i] - pts[i - 1];
+        if (d.norm() > 0) dir = (1.0 / d.norm()) * d;
+      }
+      ReferenceRow r{d2, {}};
+      r.row[0] = std::clamp(static_cast<float>(cs * dx + sn * dy), static_cast<float>(-rr), static_cast<float>(rr));
+      r.row[1] = std::clamp(static_cast<float>(-sn * dx + cs * dy), static_cast<float>(-rr), static_cast<float>(rr));
+      r.row[2] = std::clamp(static_cast<float>(cs * dir.x + sn * dir.y), -1.0f, 1.0f);
+      r.row[3] = std::clamp(static_cast<float>(-sn * dir.x + cs * dir.y), -1.0f, 1.0f);
+      r.row[4 + static_cast<int>(line.type)] = 1.0f;
+      r.row[4 + kNumRoadTypes] = 1.0f;
+      rows.push_back(r);
+    }
+  }
+  std::sort(rows.begin(), rows.end(), [](const ReferenceRow& a, const ReferenceRow& b) {
+    return a.d2 != b.d2 ? a.d2 < b.d2 : a.row < b.row;
+  });
+  if (rows.size() > static_cast<std::size_t>(c.max_road_points)) rows.resize(c.max_road_points);
+  return rows;
+}
+
+// The builder's road rows equal the reference's bit for bit, as sets: rows nearer than the last
+// kept distance exactly; at that distance (a tie the builder breaks by its own point order) the
+// count.
+void expect_road_rows_match(const std::vector<float>& obs, const std::vector<ReferenceRow>& want,
+                            const ObservationConfig& c, const std::string& where) {
+  const float* road = obs.data() + kSelfFeatures + c.max_agents * kAgentFeatures;
+  std::vector<std::array<float, kRoadFeatures>> got;
+  for (int k = 0; k < c.max_road_points; ++k) {
+    std::array<float, kRoadFeatures> row;
+    std::memcpy(row.data(), road + k * kRoadFeatures, sizeof row);
+    if (row[4 + kNumRoadTypes] == 1.0f) got.push_back(row);
+    else EXPECT_EQ(row, (std::array<float, kRoadFeatures>{})) << where << ": padding row " << k;
+  }
+  ASSERT_EQ(got.size(), want.size()) << where;
+  if (want.empty()) return;
+  const float last = want.back().d2;
+  std::vector<std::array<float, kRoadFeatures>> inner_want, inner_got;
+  for (const auto& r : want)
+    if (r.d2 < last) inner_want.push_back(r.row);
+  std::sort(inner_want.begin(), inner_want.end());
+  // The builder's rows carry no distance; a row's own x, y give it back (to float rounding, far
+  // below the spacing of WOMD points, so the rows at the tie distance are told apart by value).
+  std::vector<std::array<float, kRoadFeatures>> sorted_got = got;
+  std::sort(sorted_got.begin(), sorted_got.end());
+  for (const auto& row : inner_want)
+    EXPECT_TRUE(std::binary_search(sorted_got.begin(), sorted_got.end(), row))
+        << where << ": the row at (" << row[0] << ", " << row[1] << ") is missing";
+}
+
+// The builder bounds each query by the agent's last one (kept in the scratch); whatever the
+// scratch remembers, the road points must stay exactly the nearest ones. Two builders with
+// different point budgets share one scratch, so each finds a bound made for the other (too small
+// for the larger budget: the query must notice and widen). The observation must equal one built
+// with a fresh scratch, bit for bit.
+TEST(Observation, RoadPointsAreExactlyTheNearestOnARealSceneAsTheAgentMoves) {
+  const Scenario s = load_scenario(testing::source_dir() / "scenarios/womd/tfrecord-00132-of-00150_246.json.gz");
+  std::vector<ObservationConfig> configs(2);
+  configs[0].max_road_points = 1000;
+  configs[1].max_road_points = 150;
+  std::vector<ObservationBuilder> builders;
+  for (auto& c : configs) {
+    c.max_agents = 0;
+    builders.emplace_back(s, c);
+  }
+  EnvState st = log_state(s, 10);
+  const int i = s.ego_index;
+  ObservationScratch shared;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> step(-3.0, 3.0), turn(-0.3, 0.3);
+  for (int t = 0; t < 80; ++t) {
+    AgentState& me = st.agents[i];
+    // Small moves like a vehicle's, and at t = 30 and 60 a jump of 150 m.
+    me.x_m += step(rng) + ((t == 30 || t == 60) ? 150.0 : 0.0);
+    me.y_m += step(rng);
+    const double h = std::atan2(me.sin_heading, me.cos_heading) + turn(rng);
+    me.cos_heading = std::cos(h);
+    me.sin_heading = std::sin(h);
+    const int b = (t / 3) % 2;  // a few steps on one budget, then on the other
+    const ObservationConfig& c = configs[b];
+    std::vector<float> obs(c.size()), fresh(c.size());
+    builders[b].build(st, i, {}, obs, shared);
+    const std::string where = "budget " + std::to_string(c.max_road_points) + ", t " + std::to_string(t);
+    expect_road_rows_match(obs, reference_road_rows(s, me, c), c, where);
+    ObservationScratch none;
+    builders[b].build(st, i, {}, fresh, none);
+    // Not only the same points: the same observation, bit for bit (the order must not depend on
+    // the bound the scratch supplied).
+    EXPECT_EQ(obs, fresh) << where << ": the shared scratch changed the observation";
   }
 }
 
