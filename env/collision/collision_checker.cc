@@ -216,6 +216,26 @@ bool clearly_apart(const Footprint& a, const Footprint& b) {
          separated_on(a, b, b.ux, b.uy) || separated_on(a, b, -b.uy, b.ux);
 }
 
+// The other side of the filter: a pair whose overlap on every one of the four axes exceeds the
+// touch tolerance by kClearOverlapM penetrates, with no need to ask FCL. For two rectangles those
+// axes are all the candidate separating axes, so the smallest overlap is the exact 2-D
+// penetration depth; FCL's box-box depth agrees with it to about 1e-5 m (the tests' tolerance),
+// so only pairs within 0.1 mm of the tolerance, where the two could disagree, go to FCL, which
+// then decides as before. Parked cars across road edges and stacked logged boxes make these
+// pairs, and each costs an fcl::collide otherwise.
+constexpr double kClearOverlapM = 1e-4;
+
+double overlap_on(const Footprint& a, const Footprint& b, double ax, double ay) {
+  return projected_radius(a, ax, ay) + projected_radius(b, ax, ay) -
+         std::abs((b.cx - a.cx) * ax + (b.cy - a.cy) * ay);
+}
+
+bool clearly_penetrating(const Footprint& a, const Footprint& b) {
+  const double need = kTouchToleranceM + kClearOverlapM;
+  return overlap_on(a, b, a.ux, a.uy) > need && overlap_on(a, b, -a.uy, a.ux) > need &&
+         overlap_on(a, b, b.ux, b.uy) > need && overlap_on(a, b, -b.uy, b.ux) > need;
+}
+
 }  // namespace
 
 struct RoadEdgeGeometry::Impl {
@@ -390,8 +410,10 @@ bool pairs_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* 
   auto& data = *static_cast<PairsData*>(cdata);
   int i = tag_of(o1), j = tag_of(o2);
   if (i == j) return false;
-  if (clearly_apart((*data.agent_footprints)[i], (*data.agent_footprints)[j])) return false;
-  if (data.narrow->penetrate(*o1, *o2)) data.pairs->emplace_back(std::min(i, j), std::max(i, j));
+  const Footprint &a = (*data.agent_footprints)[i], &b = (*data.agent_footprints)[j];
+  if (clearly_apart(a, b)) return false;
+  if (clearly_penetrating(a, b) || data.narrow->penetrate(*o1, *o2))
+    data.pairs->emplace_back(std::min(i, j), std::max(i, j));
   return false;  // keep going: we want every pair
 }
 
@@ -423,8 +445,10 @@ bool offroad_callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void
   const Footprint& agent = (*data.agent_footprints)[a];
   const auto [first, last] = (*data.edges.chunks)[c];
   for (int e = first; e < last && !data.out[a]; ++e) {
-    if (clearly_apart(agent, (*data.edges.footprints)[e])) continue;
-    if (data.narrow->penetrate(*(*data.agents)[a], *(*data.edges.segments)[e])) data.out[a] = 1;
+    const Footprint& edge = (*data.edges.footprints)[e];
+    if (clearly_apart(agent, edge)) continue;
+    if (clearly_penetrating(agent, edge) || data.narrow->penetrate(*(*data.agents)[a], *(*data.edges.segments)[e]))
+      data.out[a] = 1;
   }
   return false;
 }

@@ -273,6 +273,52 @@ TEST(CollisionChecker, PairsMatchReferenceOnRandomScenes) {
   EXPECT_GT(total_pairs, 200);
 }
 
+// The checker decides clearly penetrating pairs without FCL (collision_checker.cc,
+// clearly_penetrating); its decisions must equal FCL's (boxes_overlap) on every pair, with no
+// ambiguity allowance: random scenes, plus pairs whose overlap lies on either side of the
+// filter's margin (0.1 mm above the touch tolerance) and of the touch tolerance itself, for
+// agents and for a thin road-edge-like box.
+TEST(CollisionChecker, DecisionsWithoutFclEqualFclOnEveryPair) {
+  std::mt19937_64 rng(2026);
+  CollisionChecker checker{RoadGraph{}};
+  int pairs = 0, overlaps = 0;
+  std::uniform_real_distribution<double> yaw(-kPi, kPi);
+  for (int scene = 0; scene < 150; ++scene) {
+    std::vector<OrientedBox> boxes;
+    for (int i = 0; i < 30; ++i) boxes.push_back(random_box(rng, 6.0));
+    // Pairs set at a chosen overlap along x: a box, then a copy shifted so that the overlap is
+    // depth (for an axis-aligned pair the penetration is exactly that).
+    for (double depth : {1e-4 + 1e-6 + 1e-9, 1e-4 + 1e-6 - 1e-9, 1e-6 + 1e-9, 1e-6 - 1e-9, 2e-4, 5e-5}) {
+      const double thin = scene % 2 ? 1e-3 : 1.8;
+      OrientedBox a = make_box(40.0 + 10.0 * boxes.size(), 0, 0, 4.5, 1.9);
+      OrientedBox b = make_box(a.center_m.x + 0.5 * (4.5 + 3.0) - depth, 0.3, 0, 3.0, thin);
+      if (scene % 3 == 0) {  // the same pair rotated as a whole
+        const double h = yaw(rng), c = std::cos(h), sn = std::sin(h);
+        for (OrientedBox* box : {&a, &b}) {
+          const Vec2 p = box->center_m;
+          box->center_m = {c * p.x - sn * p.y, sn * p.x + c * p.y};
+          const double bc = box->cos_heading, bs = box->sin_heading;
+          box->cos_heading = c * bc - sn * bs;
+          box->sin_heading = sn * bc + c * bs;
+        }
+      }
+      boxes.push_back(a);
+      boxes.push_back(b);
+    }
+    const std::vector<std::uint8_t> present(boxes.size(), 1);
+    checker.update(boxes, present);
+    std::vector<std::pair<int, int>> want;
+    for (int i = 0; i < static_cast<int>(boxes.size()); ++i)
+      for (int j = i + 1; j < static_cast<int>(boxes.size()); ++j) {
+        ++pairs;
+        if (boxes_overlap(boxes[i], boxes[j])) want.emplace_back(i, j);
+      }
+    overlaps += static_cast<int>(want.size());
+    ASSERT_EQ(checker.overlapping_pairs(), want) << "scene " << scene;
+  }
+  EXPECT_GT(overlaps, 1000) << "too few overlapping pairs to test the filter (" << pairs << " pairs)";
+}
+
 TEST(CollisionChecker, ResultsDoNotDependOnHistory) {
   std::mt19937_64 rng(5);
   std::vector<OrientedBox> boxes;
