@@ -5,15 +5,20 @@
 //          (16 nearest agents, up to 1000 road points within 80 m);
 //   setup: compiling a SceneModel versus an Env on a shared one.
 // Reported as agent-steps per second (items_per_second). Run: build/bench/imapsim_bench_env
+// [--data FILE|DIR ...] [Google Benchmark flags]; without --data the scenes are the shared data
+// set's womd/train and womd/val, and each case takes the scene whose vehicle count is nearest its
+// argument.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 
 #include "bench/bench_data.h"
 #include "env/collision/collision_checker.h"
+#include "env/core/error.h"
 #include "env/env.h"
 #include "env/io/scenario_loader.h"
 #include "env/observation.h"
@@ -31,21 +36,55 @@ int vehicles_at(const Scenario& s, int step) {
   return n;
 }
 
-// The scene (of the shared data set) whose vehicle count at step 10 is nearest `target`.
+// Where the scenes come from: --data FILE|DIR (any scene file the loader reads, or a folder of
+// them), else the shared data set's womd/train and womd/val.
+std::vector<fs::path>& data_sources() {
+  static std::vector<fs::path> sources;
+  return sources;
+}
+
+std::vector<fs::path> scene_files() {
+  std::vector<fs::path> files;
+  std::vector<fs::path> sources = data_sources();
+  if (sources.empty()) {
+    const fs::path root = bench::data_dir() / "womd";
+    sources = {root / "train", root / "val"};
+  }
+  for (const fs::path& source : sources) {
+    if (fs::is_regular_file(source)) {
+      files.push_back(source);
+      continue;
+    }
+    if (!fs::is_directory(source)) {
+      std::fprintf(stderr, "imapsim_bench_env: --data %s is neither a scene file nor a folder\n", source.c_str());
+      std::exit(2);
+    }
+    std::vector<fs::path> inside;
+    for (const auto& e : fs::directory_iterator(source))
+      if (e.is_regular_file()) inside.push_back(e.path());
+    std::sort(inside.begin(), inside.end());
+    files.insert(files.end(), inside.begin(), inside.end());
+  }
+  return files;
+}
+
+// The scene whose vehicle count at step 10 is nearest `target` (counters report the real count).
 const Scenario& scene_with_vehicles(int target) {
   static std::map<int, Scenario> cache;
   if (auto it = cache.find(target); it != cache.end()) return it->second;
   static std::vector<Scenario> all = [] {
     std::vector<Scenario> scenes;
-    const fs::path root = bench::data_dir() / "womd";
-    for (const char* split : {"train", "val"}) {
-      std::vector<fs::path> files;
-      for (const auto& e : fs::directory_iterator(root / split)) files.push_back(e.path());
-      std::sort(files.begin(), files.end());
-      for (const auto& f : files) {
+    for (const auto& f : scene_files()) {
+      try {
         Scenario s = load_scenario(f);
-        if (s.num_steps == 91) scenes.push_back(std::move(s));
+        if (s.num_steps >= 30) scenes.push_back(std::move(s));  // room for a reset at step 10
+      } catch (const Error& e) {
+        std::fprintf(stderr, "imapsim_bench_env: skipping %s: %s\n", f.c_str(), e.what());
       }
+    }
+    if (scenes.empty()) {
+      std::fprintf(stderr, "imapsim_bench_env: no scene of at least 30 steps found\n");
+      std::exit(2);
     }
     return scenes;
   }();
@@ -62,12 +101,11 @@ EnvConfig all_vehicles_simulated(const Scenario& s) {
   c.agents.others.name = "bench";
   c.agents.others_radius_m = 1e9;
   c.termination.on_collision = false;  // keep the agent count constant
-  c.episode_steps = 80;
+  c.episode_steps = std::min(80, s.num_steps - 11);
   return c;
 }
 
-void BM_CoreStep(benchmark::State& state) {
-  const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+void core_step(benchmark::State& state, const Scenario& s) {
   const int n = static_cast<int>(s.tracks.size());
   std::vector<std::uint8_t> replayed(n, 1);
   int simulated = 0;
@@ -79,7 +117,7 @@ void BM_CoreStep(benchmark::State& state) {
   EnvState a = log_state(s, 10), b;
   std::vector<OrientedBox> boxes;
   for (auto _ : state) {
-    if (a.step >= 89) a = log_state(s, 10);  // keep replayed agents inside their logs
+    if (a.step >= s.num_steps - 2) a = log_state(s, 10);  // keep replayed agents inside their logs
     advance(s, replayed, a, actions, dynamics, b);
     detect_collisions(s, checker, b, boxes);
     std::swap(a, b);
@@ -93,6 +131,35 @@ void BM_CoreStep(benchmark::State& state) {
 // Env::step with every simulated agent's observation. Arg 1 says which overload: 0 returns a new
 // StepResult each step (allocating and zeroing every observation), 1 writes into one reused
 // StepResult (what a training loop or the Python VectorEnv does).
+void BM_CoreStep(benchmark::State& state) { core_step(state, scene_with_vehicles(static_cast<int>(state.range(0)))); }
+
+// Scaling past the largest real scene: the 36-vehicle scene laid out `copies` times side by side,
+// 2 km apart (copies never meet, so the work per vehicle should stay flat if nothing is O(n^2)).
+Scenario tiled(const Scenario& s, int copies) {
+  Scenario out = s;
+  std::vector<Polyline> lines(s.road_graph.polylines().begin(), s.road_graph.polylines().end());
+  for (int k = 1; k < copies; ++k) {
+    const Vec2 shift{2000.0 * k, 0.0};
+    for (Track t : s.tracks) {
+      t.id += 1000000 * k;
+      for (Vec2& p : t.position_m) p = p + shift;
+      out.tracks.push_back(std::move(t));
+    }
+    for (const Polyline& line : s.road_graph.polylines()) {
+      Polyline moved = line;
+      for (Vec2& p : moved.points_m) p = p + shift;
+      lines.push_back(std::move(moved));
+    }
+  }
+  out.road_graph = RoadGraph(std::move(lines));
+  return out;
+}
+
+void BM_CoreStepTiled(benchmark::State& state) {
+  const Scenario s = tiled(scene_with_vehicles(36), static_cast<int>(state.range(0)));
+  core_step(state, s);
+}
+
 void BM_EnvStepWithObservations(benchmark::State& state) {
   const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
   const bool reuse = state.range(1) != 0;
@@ -161,11 +228,12 @@ void BM_EnvOnSharedModel(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_CoreStep)->Arg(6)->Arg(36)->Arg(100)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CoreStep)->Arg(6)->Arg(20)->Arg(36)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ObservationBuild)
     ->ArgsProduct({{36}, {0, 1000}})
     ->ArgNames({"vehicles", "road_points"})
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CoreStepTiled)->Arg(1)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CompileSceneModel)->Arg(36)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EnvOnSharedModel)->Arg(36)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EnvStepWithObservations)
@@ -176,4 +244,23 @@ BENCHMARK(BM_EnvStepWithObservations)
 }  // namespace
 }  // namespace imapsim
 
-BENCHMARK_MAIN();
+// Google Benchmark's main plus --data FILE|DIR (repeatable), taken out before it parses.
+int main(int argc, char** argv) {
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--data" && i + 1 < argc) {
+      imapsim::data_sources().emplace_back(argv[++i]);
+    } else if (arg.rfind("--data=", 0) == 0) {
+      imapsim::data_sources().emplace_back(arg.substr(7));
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  int rest_argc = static_cast<int>(rest.size());
+  benchmark::Initialize(&rest_argc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rest_argc, rest.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
