@@ -152,9 +152,10 @@ BENCHMARK(BM_ImapRollout30)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 bool fast_step_matches() {
   torch::set_num_threads(1);
   bool ok = true;
+  for (const bool local : {false, true})
   for (Variant v : {Variant::kMap, Variant::kInteract, Variant::kNoInteract})
     for (long scenes : {1L, 128L, 1024L}) {
-      auto& f = fixture(v, scenes);
+      auto& f = fixture(v, scenes, local);
       c10::InferenceMode guard;
       // Some agents masked, so the masking paths are compared too.
       auto mask = f.mask.clone();
@@ -169,8 +170,8 @@ bool fast_step_matches() {
       const auto got = f.net->step(f.states, f.attr, mask, f.hidden, f.map);
       const double dmu = (ref.mu - got.mu).abs().max().item<double>();
       const double dh = (ref.hidden - got.hidden).abs().max().item<double>();
-      std::printf("fast step vs torch step: %-11s %4ld x %ld: max |d mu| %.2e, max |d hidden| %.2e\n",
-                  std::string(to_string(v)).c_str(), scenes, kAgents, dmu, dh);
+      std::printf("fast step vs torch step: %-5s %-11s %4ld x %ld: max |d mu| %.2e, max |d hidden| %.2e\n",
+                  local ? "local" : "paper", std::string(to_string(v)).c_str(), scenes, kAgents, dmu, dh);
       if (!(dmu <= 1e-5 && dh <= 1e-5)) ok = false;
     }
   return ok;
@@ -180,7 +181,8 @@ bool fast_step_matches() {
 // of 20 map 128 x 8 steps, torch and fast, to DIR/step_{ref,fast}.json, to see where time goes.
 int profile(const std::string& dir) {
   torch::set_num_threads(1);
-  auto& f = fixture(Variant::kMap, 128);
+  for (const bool local : {false, true}) {
+  auto& f = fixture(Variant::kMap, 128, local);
   c10::InferenceMode guard;
   auto run = [&](bool use_fast) {
     return use_fast ? f.net->step(f.states, f.attr, f.mask, f.hidden, f.map)
@@ -189,7 +191,8 @@ int profile(const std::string& dir) {
   for (const bool use_fast : {false, true}) {
     for (int k = 0; k < 5; ++k) run(use_fast);
     {
-      torch::autograd::profiler::RecordProfile rec(dir + (use_fast ? "/step_fast.json" : "/step_ref.json"));
+      torch::autograd::profiler::RecordProfile rec(dir + (local ? "/local" : "") +
+                                                   (use_fast ? "/step_fast.json" : "/step_ref.json"));
       for (int k = 0; k < 20; ++k) run(use_fast);
     }
   }
@@ -200,9 +203,10 @@ int profile(const std::string& dir) {
   for (int k = 0; k < 50; ++k) run(true);
   const double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 50;
   set_fast_step_profile(nullptr);
-  std::printf("fast step map 128x8, 1 thread: %.3f ms per step\n", total);
+  std::printf("fast step %smap 128x8, 1 thread: %.3f ms per step\n", local ? "local " : "", total);
   for (int s = 0; s < FastStepProfile::kStages; ++s)
-    std::printf("  %-18s %.3f ms\n", FastStepProfile::kNames[s], stages.ms[s] / 50);
+    if (stages.ms[s] > 0) std::printf("  %-20s %.3f ms\n", FastStepProfile::kNames[s], stages.ms[s] / 50);
+  }
   return 0;
 }
 

@@ -21,28 +21,6 @@ using namespace fast;
 
 namespace {
 
-thread_local FastStepProfile* profile_target = nullptr;
-
-// Times consecutive stages of the calling thread into profile_target (no-op when it is null).
-class StageTimer {
- public:
-  explicit StageTimer(int stage) : stage_(stage) {
-    if (profile_target) t0_ = std::chrono::steady_clock::now();
-  }
-  void next(int stage) {
-    if (profile_target) {
-      const auto t = std::chrono::steady_clock::now();
-      profile_target->ms[stage_] += std::chrono::duration<double, std::milli>(t - t0_).count();
-      t0_ = t;
-    }
-    stage_ = stage;
-  }
-  ~StageTimer() { next(0); }
-
- private:
-  int stage_;
-  std::chrono::steady_clock::time_point t0_;
-};
 
 }  // namespace
 
@@ -457,6 +435,6 @@ std::optional<PolicyStep> FastImapStep::try_step(const ImapNetImpl& net, const t
   return out;
 }
 
-void set_fast_step_profile(FastStepProfile* profile) { profile_target = profile; }
+void set_fast_step_profile(FastStepProfile* profile) { fast::profile_target() = profile; }
 
 }  // namespace imapsim::imap

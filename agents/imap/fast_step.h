@@ -63,10 +63,13 @@ class FastImapStep {
 // Wall time per stage of the fast step on the calling thread, for the policy benchmark's profile
 // mode: accumulated only while set_fast_step_profile has given this thread a non-null target.
 struct FastStepProfile {
-  static constexpr int kStages = 8;
+  static constexpr int kStages = 14;
+  // 0-5: the paper's architecture's interaction and map stages; 6-7 both; 8-13 the local one's.
   static constexpr const char* kNames[kStages] = {"intent qkv gemm", "edge update", "message",
                                                   "intent attention", "map attention", "gru input gemms",
-                                                  "gru", "head"};
+                                                  "gru", "head",
+                                                  "local skip path", "local pair geometry", "local inter gnn",
+                                                  "local intent", "local map geometry", "local map attention"};
   double ms[kStages] = {};
 };
 void set_fast_step_profile(FastStepProfile* profile);

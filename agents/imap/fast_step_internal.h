@@ -5,6 +5,7 @@
 #include <cblas.h>
 
 #include <algorithm>
+#include <chrono>
 #include <vector>
 
 #include <torch/torch.h>
@@ -13,6 +14,33 @@
 
 namespace imapsim::imap {
 namespace fast {
+
+// The calling thread's profile (set_fast_step_profile), or null.
+inline FastStepProfile*& profile_target() {
+  thread_local FastStepProfile* target = nullptr;
+  return target;
+}
+
+// Times consecutive stages of the calling thread into profile_target() (no-op when it is null).
+class StageTimer {
+ public:
+  explicit StageTimer(int stage) : stage_(stage) {
+    if (profile_target()) t0_ = std::chrono::steady_clock::now();
+  }
+  void next(int stage) {
+    if (FastStepProfile* p = profile_target()) {
+      const auto t = std::chrono::steady_clock::now();
+      p->ms[stage_] += std::chrono::duration<double, std::milli>(t - t0_).count();
+      t0_ = t;
+    }
+    stage_ = stage;
+  }
+  ~StageTimer() { next(stage_); }
+
+ private:
+  int stage_;
+  std::chrono::steady_clock::time_point t0_;
+};
 
 // Scenes per inner block of a thread's chunk: bounds the scratch memory (about 4 MB per thread
 // at the paper's sizes and 8 agents) whatever the batch, and keeps a block's edge tensors in cache.

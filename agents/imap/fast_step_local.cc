@@ -40,6 +40,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
                                                     pairs * (kEdge + 3 + 2 * g + c.intent_heads) +
                                                     a * l * (kGeo + 3) + 2 * l * p + 2 * l));
 
+  StageTimer timer(8);
   // Skip path: No Interact.'s encoder, through the whole GRU input block (with its bias).
   float* t1 = scratch.take(rows * 3 * e);
   float* t2 = scratch.take(rows * 3 * e);
@@ -50,6 +51,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   linear(rows, t2, 3 * e, ih_all, gi, 3 * hd);
   if (c.variant == Variant::kNoInteract) return;
 
+  timer.next(9);
   // Masked states, as torch_step's s = states * mask.
   float* s = scratch.take(rows * 5);
   for (long r = 0; r < rows; ++r)
@@ -88,6 +90,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
       any[sc * a + i] = neighbours > 0 ? 1.0f : 0.0f;
     }
 
+  timer.next(10);
   // InterGNN with the attention-weighted mean over neighbours (ImapNetImpl::local_inter_gnn).
   const float keep = static_cast<float>(1.0 - c.damping), mix = static_cast<float>(c.damping);
   float* n = scratch.take(rows * g);
@@ -138,6 +141,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   relu_inplace(inter, rows * e);
   linear(rows, inter, e, ih_inter, gi, 3 * hd, true);
 
+  timer.next(11);
   // IntentAttention with the per-head distance prior, through its output projection.
   float* qkv_out = scratch.take(rows * 3 * e);
   float* att = scratch.take(rows * e);
@@ -174,6 +178,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   const float inf = std::numeric_limits<float>::infinity();
   const long hidden_geo = map_geo1.n;
   for (long sc = 0; sc < scenes; ++sc) {
+    timer.next(12);
     const long b = s0 + sc;
     const float* pts = io.points + b * l * p * 2;
     const float* dirs = io.dirs + b * l * p * 2;
@@ -215,6 +220,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
         seg_dist[m] = d;
       }
     }
+    timer.next(13);
     torch::from_blob(geo[0], {pairs_m}).tanh_();
     torch::from_blob(geo[1], {pairs_m}).tanh_();
     torch::from_blob(geo[4], {pairs_m}).exp_();
