@@ -30,6 +30,7 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 
 add_subdirectory(env)
+add_subdirectory(learning)
 add_subdirectory(agents)
 add_subdirectory(planners)
 add_subdirectory(render)

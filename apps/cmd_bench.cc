@@ -30,7 +30,7 @@
 #include <sstream>
 
 #include "agents/imap/imap_controller.h"
-#include "agents/imap/scenario_dir.h"
+#include "env/io/scenario_dir.h"
 #include "agents/registry.h"
 #include "apps/commands.h"
 #include "agents/episode_runner.h"
@@ -195,7 +195,7 @@ int reactivity(const ProbeOptions& o) {
   }
 
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<Scenario> scenes = imap::load_scenario_dir(o.data, o.scenes);
+  std::vector<Scenario> scenes = load_scenario_dir(o.data, o.scenes);
   int with_future = 0;
   std::vector<Pair> pairs;
   for (int i = 0; i < static_cast<int>(scenes.size()); ++i) {

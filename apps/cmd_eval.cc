@@ -8,7 +8,7 @@
 #include <optional>
 #include <set>
 
-#include "agents/imap/scenario_dir.h"
+#include "env/io/scenario_dir.h"
 #include "apps/commands.h"
 #include "apps/distributed_options.h"
 #include "apps/eval/prediction_eval.h"
@@ -67,13 +67,13 @@ int run_prediction(const PredictionOptions& o) {
   }
   // Several ranks: rank R predicts the scenes R, R + N, ... of the loaded order and sends its
   // per-scene sums to rank 0, which puts them back in that order and prints the whole table.
-  const imap::DistributedConfig dist = o.dist.config();
-  std::unique_ptr<imap::ProcessGroup> group;
+  const learning::DistributedConfig dist = o.dist.config();
+  std::unique_ptr<learning::ProcessGroup> group;
   if (dist.enabled()) {
     nlohmann::json fingerprint = {{"data", o.data}, {"rows", o.rows}, {"models", o.models_dir},
                                   {"model", o.model_overrides}, {"windows", o.windows}, {"max_agents", o.max_agents},
                                   {"max_files", o.max_files}};
-    group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+    group = std::make_unique<learning::ProcessGroup>(dist, fingerprint.dump());
   }
   const bool root = !group || group->rank() == 0;
   if (root && !o.json.empty()) prepare_output_file(o.json, o.force);
@@ -99,12 +99,12 @@ int run_prediction(const PredictionOptions& o) {
   const auto data = eval::evaluation_windows(scenes, config);
   // Windows whose map is spread over every agent, for the models trained that way (built when
   // the first such row needs them).
-  std::optional<imap::WindowDataset> agents_map_data;
-  auto windows_for = [&](const eval::Predictor& p) -> const imap::WindowDataset& {
-    if (p.map_selection() == imap::MapSelection::kCentre) return data;
+  std::optional<learning::WindowDataset> agents_map_data;
+  auto windows_for = [&](const eval::Predictor& p) -> const learning::WindowDataset& {
+    if (p.map_selection() == learning::MapSelection::kCentre) return data;
     if (!agents_map_data) {
       eval::PredictionEvalConfig c = config;
-      c.window.map_selection = imap::MapSelection::kAgents;
+      c.window.map_selection = learning::MapSelection::kAgents;
       agents_map_data.emplace(eval::evaluation_windows(scenes, c));
       IMAPSIM_CHECK(agents_map_data->size() == data.size(), "eval: the two window sets differ");
     }

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <iostream>
 
-#include "agents/imap/scenario_dir.h"
+#include "env/io/scenario_dir.h"
 #include "apps/commands.h"
 #include "apps/eval/closed_loop_eval.h"
 #include "env/core/error.h"
@@ -42,7 +42,7 @@ Handler add_eval_closed_loop(CLI::App& eval) {
     if (!cmd->parsed()) return -1;
     if (!o->json.empty()) prepare_output_file(o->json, o->force);
     torch::set_num_threads(o->threads);
-    const auto scenes = imap::load_scenario_dir(o->data, o->max_files);
+    const auto scenes = load_scenario_dir(o->data, o->max_files);
     const auto report = eval::run_closed_loop(scenes, o->config);
     std::cout << eval::format_closed_loop(report, o->config);
     if (!o->json.empty()) {

@@ -75,14 +75,14 @@ int run_planning(PlanningOptions& o) {
   }
   // Several ranks: rank R runs the episodes R, R + N, ... and sends them to rank 0, which prints
   // the table one process would.
-  const imap::DistributedConfig dist = o.dist.config();
-  std::unique_ptr<imap::ProcessGroup> group;
+  const learning::DistributedConfig dist = o.dist.config();
+  std::unique_ptr<learning::ProcessGroup> group;
   if (dist.enabled()) {
     nlohmann::json fingerprint = {{"scenarios", o.config.scenarios}, {"planners", o.config.planners},
                                   {"worlds", o.config.worlds}, {"seeds", o.config.seeds},
                                   {"first_seed", o.config.first_seed}, {"steps", o.config.steps},
                                   {"sets", o.sets}, {"world_model", o.config.world_model}};
-    group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+    group = std::make_unique<learning::ProcessGroup>(dist, fingerprint.dump());
     o.config.shard_index = dist.rank, o.config.shard_count = dist.world_size;
   }
   const bool root = !group || group->rank() == 0;

@@ -119,14 +119,14 @@ Handler add_eval_sim_agents(CLI::App& eval) {
     o->config.controllers = sa::parse_controllers(o->controllers, o->model);
     // Several ranks: rank R runs shard R of the world size and sends its report to rank 0,
     // which merges them into the table one process would print.
-    const imap::DistributedConfig dist = o->dist.config();
-    std::unique_ptr<imap::ProcessGroup> group;
+    const learning::DistributedConfig dist = o->dist.config();
+    std::unique_ptr<learning::ProcessGroup> group;
     if (dist.enabled()) {
       if (o->config.shard_count != 1) IMAPSIM_FAIL("--shard and --world-size both split the scenes; give one");
       nlohmann::json fingerprint = {{"data", o->data}, {"controllers", o->controllers}, {"model", o->model},
                                     {"rollouts", o->config.rollouts}, {"steps", o->config.steps},
                                     {"start_step", o->config.start_step}, {"max_files", o->max_files}};
-      group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+      group = std::make_unique<learning::ProcessGroup>(dist, fingerprint.dump());
       o->config.shard_index = dist.rank, o->config.shard_count = dist.world_size;
     }
     if (!group || group->rank() == 0) prepare_outputs(o->out);

@@ -1,5 +1,6 @@
 // `imapsim train`: model-based imitation learning of the IMAP policy (agents/imap/trainer.h),
-// or the SAMPP* / SAMPP*(plan) baselines (agents/sampp/sampp_trainer.h) through the same loop.
+// or the SAMPP* / SAMPP*(plan) baselines (agents/sampp/sampp_trainer.h) through the same loop
+// (learning/training_loop.h).
 #include <unistd.h>
 
 #include <iostream>
@@ -8,8 +9,8 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 
-#include "agents/imap/distributed.h"
-#include "agents/imap/scenario_dir.h"
+#include "learning/distributed.h"
+#include "env/io/scenario_dir.h"
 #include "agents/imap/trainer.h"
 #include "agents/sampp/sampp_trainer.h"
 #include "apps/commands.h"
@@ -123,7 +124,7 @@ Handler register_train(CLI::App& sub) {
     imap::TrainConfig c;
     c.model.variant = *variant;
     c.nlls = is_sampp ? false : nlls;
-    c.augment = o->no_augment ? imap::AugmentConfig{} : imap::AugmentConfig::paper(c.nlls);
+    c.augment = o->no_augment ? learning::AugmentConfig{} : learning::AugmentConfig::paper(c.nlls);
     c.window.max_agents = o->max_agents;
     c.window.max_polylines = o->max_polylines;
     c.window.horizon = o->horizon;
@@ -136,7 +137,7 @@ Handler register_train(CLI::App& sub) {
     c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
     c.headway_time_s = o->headway_time, c.headway_gap_m = o->headway_gap;
     c.select_on_moving = o->select_on.value_or(r.select_on) == "fde_moving";
-    c.window.map_selection = *imap::parse_map_selection(o->map_selection.value_or(r.map_selection));
+    c.window.map_selection = *learning::parse_map_selection(o->map_selection.value_or(r.map_selection));
     const int t0_max = o->t0_max.value_or(r.t0_max) < 0 ? std::numeric_limits<int>::max() : o->t0_max.value_or(r.t0_max);
     c.epochs = o->epochs, c.batch_size = o->batch_size, c.steps_per_epoch = o->steps_per_epoch;
     c.threads = o->threads, c.lr = o->lr, c.seed = o->seed, c.force = o->force;
@@ -163,9 +164,9 @@ Handler register_train(CLI::App& sub) {
                              {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
                              {"headway_gap_m", c.headway_gap_m},
                              {"select_on", c.select_on_moving ? "fde_moving" : "fde"},
-                             {"map_selection", std::string(imap::to_string(c.window.map_selection))},
+                             {"map_selection", std::string(learning::to_string(c.window.map_selection))},
                              {"t0_max", o->t0_max.value_or(r.t0_max)}};
-    const imap::DistributedConfig dist = o->dist.config();
+    const learning::DistributedConfig dist = o->dist.config();
     if (dist.enabled() && o->grad_shards != 1) IMAPSIM_FAIL("--grad-shards is for one process; with --world-size the ranks are the shards");
     c.grad_shards = o->grad_shards;
     if (dist.enabled()) record["world_size"] = dist.world_size;
@@ -173,28 +174,28 @@ Handler register_train(CLI::App& sub) {
     c.record_json = record.dump();
     // Joined before the data is read, so that a wrong setting fails at once; the settings
     // (everything but the rank) must agree between ranks.
-    std::unique_ptr<imap::ProcessGroup> group;
+    std::unique_ptr<learning::ProcessGroup> group;
     if (dist.enabled()) {
       nlohmann::json fingerprint = record;
       fingerprint["seed"] = o->seed, fingerprint["steps_per_epoch"] = o->steps_per_epoch, fingerprint["resume"] = o->resume;
       fingerprint["max_agents"] = o->max_agents, fingerprint["max_polylines"] = o->max_polylines;
       fingerprint["max_files"] = o->max_files, fingerprint["val_stride"] = o->val_stride;
-      group = std::make_unique<imap::ProcessGroup>(dist, fingerprint.dump());
+      group = std::make_unique<learning::ProcessGroup>(dist, fingerprint.dump());
       c.group = group.get();
       if (dist.rank != 0) c.progress = false;
     }
     std::vector<Scenario> train_scenes;
     for (const auto& dir : o->data) {
       std::cerr << "reading " << dir << "\n";
-      auto scenes = imap::load_scenario_dir(dir, o->max_files);
+      auto scenes = load_scenario_dir(dir, o->max_files);
       std::move(scenes.begin(), scenes.end(), std::back_inserter(train_scenes));
     }
     std::cerr << "reading " << o->val << "\n";
-    imap::WindowDataset train(std::move(train_scenes), c.window, 10, t0_max, 1);
-    imap::WindowDataset val(imap::load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
+    learning::WindowDataset train(std::move(train_scenes), c.window, 10, t0_max, 1);
+    learning::WindowDataset val(load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
     std::cerr << "train: " << train.size() << " windows from " << train.num_scenes() << " scenes; val: "
               << val.size() << " windows from " << val.num_scenes() << " scenes\n";
-    std::vector<imap::EpochRecord> epochs;
+    std::vector<learning::EpochRecord> epochs;
     int best_epoch = -1;
     if (!is_sampp) {
       auto result = imap::train_imap(c, train, val, &std::cout);

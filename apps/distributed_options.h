@@ -1,11 +1,11 @@
 #pragma once
 // The command-line options that make a command one rank of several processes (train, eval
-// sim-agents), with torchrun's environment variables as the fallback (agents/imap/distributed.h).
+// sim-agents), with torchrun's environment variables as the fallback (learning/distributed.h).
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 
-#include "agents/imap/distributed.h"
+#include "learning/distributed.h"
 
 namespace imapsim::apps {
 
@@ -13,7 +13,7 @@ struct DistributedOptions {
   std::optional<int> world_size, rank;
   std::optional<std::string> master;
   std::optional<double> timeout_s;
-  imap::DistributedConfig config() const { return imap::distributed_config(world_size, rank, master, timeout_s); }
+  learning::DistributedConfig config() const { return learning::distributed_config(world_size, rank, master, timeout_s); }
 };
 
 inline void add_distributed_options(CLI::App* cmd, DistributedOptions& o) {

@@ -39,6 +39,7 @@
 namespace {
 
 using namespace imapsim::imap;
+using namespace imapsim::learning;
 
 constexpr long kAgents = 8, kPolylines = 64, kPoints = 20;
 

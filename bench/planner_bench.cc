@@ -54,9 +54,9 @@ PlanningProblem synthetic_problem(long agents) {
     }
   }
   s.valid = torch::ones({1, agents, t});
-  s.attr = torch::zeros({1, agents, imap::kAgentAttrDim});
+  s.attr = torch::zeros({1, agents, learning::kAgentAttrDim});
   s.attr.select(-1, 0).fill_(4.5), s.attr.select(-1, 1).fill_(2.0), s.attr.select(-1, 2).fill_(1.0);
-  s.map_points = torch::randn({1, l, p, imap::kMapPointDim}) * 20.0;
+  s.map_points = torch::randn({1, l, p, learning::kMapPointDim}) * 20.0;
   s.map_mask = torch::ones({1, l, p});
   pr.scene.current = 10;
   pr.scene.history_steps = 10;

@@ -33,7 +33,7 @@ endfunction()
 # Precompiled LibTorch headers. <torch/torch.h> costs about 15 s of CPU per translation unit on
 # the project's 2-core machine, and about 65 of them include it (measured from the build's
 # dependency files): most of a full build. A target with several such files compiles the header
-# once: the static libraries share one PCH (built by the first of them, imapsim_imap: they all
+# once: the static libraries share one PCH (built by the first of them, imapsim_learning: they all
 # have position-independent code and the same flags), the executables (app, tests, benchmarks)
 # another, built by the first executable that asks. -Winvalid-pch reports a PCH that the compiler
 # could not use (it then parses the header as usual: slower, never wrong).

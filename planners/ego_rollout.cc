@@ -1,6 +1,6 @@
 #include "planners/ego_rollout.h"
 
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
 namespace imapsim::planners {
@@ -13,7 +13,7 @@ torch::Tensor rollout_ego(const torch::Tensor& state0, const torch::Tensor& acti
   std::vector<torch::Tensor> out;
   out.reserve(static_cast<std::size_t>(h));
   for (long k = 0; k < h; ++k) {
-    s = imap::unicycle_step(s, actions.select(1, k), dynamics);
+    s = learning::unicycle_step(s, actions.select(1, k), dynamics);
     out.push_back(s);
   }
   return torch::stack(out, 1);

@@ -1,6 +1,6 @@
 #pragma once
 // RolloutEgoVehicle of Algorithms 1 and 2: the ego's states under candidate action sequences,
-// through the same differentiable unicycle as the policy (agents/imap/torch_unicycle.h, itself
+// through the same differentiable unicycle as the policy (learning/torch_unicycle.h, itself
 // the Euler step of env/dynamics), so that a plan executed by the engine follows the states the
 // planner scored.
 #include <torch/torch.h>

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "agents/imap/imap_model.h"
+#include "agents/imap/rollout.h"
 #include "planners/predictor.h"
 
 namespace imapsim::planners {

@@ -1,7 +1,7 @@
 #include "planners/planning_scene_builder.h"
 
 #include "agents/imap/imap_model.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
 namespace imapsim::planners {
@@ -11,7 +11,7 @@ PlanningSceneBuilder::PlanningSceneBuilder(const Scenario& scenario, const Scene
   IMAPSIM_CHECK(o.history_steps >= 0 && o.future_steps >= 1 && o.max_agents >= 1 && o.max_polylines >= 1 &&
                     o.points_per_segment >= 2 && o.agent_radius_m >= 0.0 && o.map_radius_m >= 0.0,
                 "planning scene options out of range");
-  segments_ = imap::split_map(scenario.road_graph, o.points_per_segment);
+  segments_ = learning::split_map(scenario.road_graph, o.points_per_segment);
 }
 
 
@@ -27,7 +27,7 @@ PlanningScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
   std::vector<Vec2> positions(n);
   for (int i = 0; i < n; ++i) positions[i] = now.agents[i].position();
   rows_.assign(1, ego);
-  for (int i : imap::nearest_others(positions, now.present, ego, o.agent_radius_m)) {
+  for (int i : learning::nearest_others(positions, now.present, ego, o.agent_radius_m)) {
     if (static_cast<int>(rows_.size()) >= o.max_agents) break;
     rows_.push_back(i);
   }
@@ -40,26 +40,26 @@ PlanningScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
   ps.history_steps = o.history_steps;
   ps.ego_index = 0;
   auto& s = ps.scene;
-  s.states = torch::zeros({1, a, steps, imap::kStateDim});
+  s.states = torch::zeros({1, a, steps, learning::kStateDim});
   s.valid = torch::zeros({1, a, steps});
-  s.attr = torch::zeros({1, a, imap::kAgentAttrDim});
+  s.attr = torch::zeros({1, a, learning::kAgentAttrDim});
   float* st = s.states.data_ptr<float>();
   float* va = s.valid.data_ptr<float>();
   for (long k = 0; k < a; ++k) {
     const int i = rows_[k];
-    imap::put_attributes(sc.tracks[i], s.attr.data_ptr<float>() + k * imap::kAgentAttrDim);
+    learning::put_attributes(sc.tracks[i], s.attr.data_ptr<float>() + k * learning::kAgentAttrDim);
     for (long u = 0; u < steps; ++u) {
       const int step = t - o.history_steps + static_cast<int>(u);
-      va[k * steps + u] = imap::put_world_state(world, i, step, frame_, st + (k * steps + u) * imap::kStateDim) ? 1.0f : 0.0f;
+      va[k * steps + u] = learning::put_world_state(world, i, step, frame_, st + (k * steps + u) * learning::kStateDim) ? 1.0f : 0.0f;
     }
   }
-  s.map_points = torch::zeros({1, o.max_polylines, o.points_per_segment, imap::kMapPointDim});
+  s.map_points = torch::zeros({1, o.max_polylines, o.points_per_segment, learning::kMapPointDim});
   s.map_mask = torch::zeros({1, o.max_polylines, o.points_per_segment});
   std::vector<std::vector<Vec2>> anchors;
   for (int i : rows_)
-    anchors.push_back(imap::path_anchors(positions[i], now.agents[i].heading_rad(), now.agents[i].speed_mps));
-  const auto chosen = imap::select_segments(o.map_selection, segments_, anchors, o.map_radius_m, o.max_polylines);
-  imap::put_map(sc, segments_, chosen, frame_, t, o.points_per_segment, s.map_points.data_ptr<float>(),
+    anchors.push_back(learning::path_anchors(positions[i], now.agents[i].heading_rad(), now.agents[i].speed_mps));
+  const auto chosen = learning::select_segments(o.map_selection, segments_, anchors, o.map_radius_m, o.max_polylines);
+  learning::put_map(sc, segments_, chosen, frame_, t, o.points_per_segment, s.map_points.data_ptr<float>(),
                 s.map_mask.data_ptr<float>());
   return ps;
 }

@@ -5,10 +5,10 @@
 // the episode's start step, logged before it, as the imap controller reads them), their logged
 // future after the current step (what the log-replay predictor replays and SAMPP*(plan) reads
 // the ego's slots of), attributes, and the nearest map segments with the lights of this step.
-// The featurisation is agents/imap/featurize.h, the code the policy was trained on.
+// The featurisation is learning/featurize.h, the code the policy was trained on.
 #include <vector>
 
-#include "agents/imap/featurize.h"
+#include "learning/featurize.h"
 #include "env/world_view.h"
 #include "planners/predictor.h"
 
@@ -22,7 +22,7 @@ struct SceneBuildOptions {
   int max_polylines = 96;
   int points_per_segment = 20;
   double map_radius_m = 80.0;
-  imap::MapSelection map_selection = imap::MapSelection::kCentre;  // the policy window's
+  learning::MapSelection map_selection = learning::MapSelection::kCentre;  // the policy window's
 };
 
 class PlanningSceneBuilder {
@@ -41,7 +41,7 @@ class PlanningSceneBuilder {
  private:
   const Scenario* scenario_;
   SceneBuildOptions options_;
-  std::vector<imap::MapSegment> segments_;
+  std::vector<learning::MapSegment> segments_;
   std::vector<int> rows_;
   Se2 frame_;
 };

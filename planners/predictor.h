@@ -12,13 +12,13 @@
 
 #include <torch/torch.h>
 
-#include "agents/imap/rollout.h"
+#include "learning/scene_tensors.h"
 
 namespace imapsim::planners {
 
 // The world as a planner sees it at one planning step.
 struct PlanningScene {
-  imap::SceneTensors scene;  // one scene (B = 1): steps up to `current` are history, later ones log
+  learning::SceneTensors scene;  // one scene (B = 1): steps up to `current` are history, later ones log
   int current = 10;          // index of the current step on the T axis
   int history_steps = 10;    // history encoded by the policy (its window's history_steps)
   int ego_index = 0;         // the planned agent's row on the A axis

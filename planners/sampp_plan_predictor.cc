@@ -34,7 +34,7 @@ Prediction SamppPlanPredictor::predict(const torch::Tensor& ego_states) {
   const long m = ego_states.size(0);
   const int c = scene_.current, model_h = net_->config().horizon;
   const long a = scene_.scene.states.size(1);
-  imap::SceneTensors batch;
+  learning::SceneTensors batch;
   batch.states = scene_.scene.states.expand({m, -1, -1, -1}).clone();
   batch.valid = scene_.scene.valid.expand({m, -1, -1}).clone();
   batch.attr = scene_.scene.attr.expand({m, -1, -1});

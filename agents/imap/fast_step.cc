@@ -12,12 +12,15 @@
 #include <ATen/Parallel.h>
 
 #include "agents/imap/fast_step_internal.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
 namespace imapsim::imap {
 
 using namespace fast;
+// The state layout and feature widths the policy shares with training (learning/).
+using learning::kActionDim;
+using learning::kAgentAttrDim;
 
 namespace {
 

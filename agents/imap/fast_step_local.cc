@@ -8,11 +8,17 @@
 #include <vector>
 
 #include "agents/imap/fast_step_internal.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 
 namespace imapsim::imap {
 
 using namespace fast;
+// The state layout and feature widths the policy shares with training (learning/).
+using learning::kCos;
+using learning::kSin;
+using learning::kSpeed;
+using learning::kX;
+using learning::kY;
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <tuple>
 
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "agents/registry.h"
 #include "env/core/error.h"
 #include "env/env_config.h"
@@ -97,7 +97,7 @@ void ImapController::reset(const WorldView& world, std::span<const int> agents, 
     IMAPSIM_CHECK(i >= 0 && i < n, "imap controller: agent index ", i, " outside the scene's ", n, " tracks");
     is_controlled_[i] = 1;
   }
-  segments_ = split_map(sc.road_graph, model_->window.points_per_segment);
+  segments_ = learning::split_map(sc.road_graph, model_->window.points_per_segment);
   generator_.reset();
   if (config_.mode == ActionMode::kSample) generator_ = at::detail::createCPUGenerator(seed);
   anchors_ = 0;
@@ -105,7 +105,7 @@ void ImapController::reset(const WorldView& world, std::span<const int> agents, 
 }
 
 bool ImapController::state_at(const WorldView& world, int i, int t, float* out) const {
-  return put_world_state(world, i, t, frame_, out);
+  return learning::put_world_state(world, i, t, frame_, out);
 }
 
 void ImapController::anchor(const WorldView& world, int t) {
@@ -134,7 +134,7 @@ void ImapController::anchor(const WorldView& world, int t) {
   for (int i : controlled_) controlled_others += (i != centre && now.present[i]) ? 1 : 0;
   int context_budget = std::max(0, max_agents_ - 1 - controlled_others);
   slots_.push_back(centre);
-  for (int i : nearest_others(positions, now.present, centre, std::numeric_limits<double>::infinity())) {
+  for (int i : learning::nearest_others(positions, now.present, centre, std::numeric_limits<double>::infinity())) {
     if (is_controlled_[i]) {
       slots_.push_back(i);
     } else if (context_budget > 0 && (positions[i] - positions[centre]).norm() <= agent_radius_m_) {
@@ -145,40 +145,40 @@ void ImapController::anchor(const WorldView& world, int t) {
   for (std::size_t k = 0; k < slots_.size(); ++k) slot_of_[slots_[k]] = static_cast<int>(k);
   frame_ = Se2::to_frame_of(now.agents[centre].position(), now.agents[centre].heading_rad());
 
-  const WindowConfig& w = model_->window;
+  const learning::WindowConfig& w = model_->window;
   const long a = static_cast<long>(slots_.size()), h = w.history_steps;
   const long l = w.max_polylines, p = w.points_per_segment;
-  attr_ = torch::zeros({1, a, kAgentAttrDim});
-  for (long k = 0; k < a; ++k) put_attributes(sc.tracks[slots_[k]], attr_.data_ptr<float>() + k * kAgentAttrDim);
+  attr_ = torch::zeros({1, a, learning::kAgentAttrDim});
+  for (long k = 0; k < a; ++k) learning::put_attributes(sc.tracks[slots_[k]], attr_.data_ptr<float>() + k * learning::kAgentAttrDim);
 
-  auto points = torch::zeros({1, l, p, kMapPointDim});
+  auto points = torch::zeros({1, l, p, learning::kMapPointDim});
   auto pmask = torch::zeros({1, l, p});
   std::vector<std::vector<Vec2>> anchors;
-  for (int i : slots_) anchors.push_back(path_anchors(positions[i], now.agents[i].heading_rad(), now.agents[i].speed_mps));
-  const auto chosen = select_segments(w.map_selection, segments_, anchors, w.map_radius_m, w.max_polylines);
-  put_map(sc, segments_, chosen, frame_, t, static_cast<int>(p), points.data_ptr<float>(), pmask.data_ptr<float>());
+  for (int i : slots_) anchors.push_back(learning::path_anchors(positions[i], now.agents[i].heading_rad(), now.agents[i].speed_mps));
+  const auto chosen = learning::select_segments(w.map_selection, segments_, anchors, w.map_radius_m, w.max_polylines);
+  learning::put_map(sc, segments_, chosen, frame_, t, static_cast<int>(p), points.data_ptr<float>(), pmask.data_ptr<float>());
   map_ = net_->encode_map(points, pmask);
 
   // Teacher-forced history from h = 0 (encode_history's recurrence, one step at a time).
   hidden_ = net_->zero_hidden(1, a);
-  auto states = torch::zeros({1, a, kStateDim});
+  auto states = torch::zeros({1, a, learning::kStateDim});
   auto mask = torch::zeros({1, a});
   for (int u = t - static_cast<int>(h); u < t; ++u) {
     states.zero_(), mask.zero_();
     float* s = states.data_ptr<float>();
     float* m = mask.data_ptr<float>();
-    for (long k = 0; k < a; ++k) m[k] = state_at(world, slots_[k], u, s + k * kStateDim) ? 1.0f : 0.0f;
+    for (long k = 0; k < a; ++k) m[k] = state_at(world, slots_[k], u, s + k * learning::kStateDim) ? 1.0f : 0.0f;
     hidden_ = net_->step(states, attr_, mask, hidden_, map_).hidden;
   }
 }
 
 void ImapController::feed(const WorldView& world, int t) {
   const long a = static_cast<long>(slots_.size());
-  auto states = torch::zeros({1, a, kStateDim});
+  auto states = torch::zeros({1, a, learning::kStateDim});
   auto mask = torch::zeros({1, a});
   float* s = states.data_ptr<float>();
   float* m = mask.data_ptr<float>();
-  for (long k = 0; k < a; ++k) m[k] = state_at(world, slots_[k], t, s + k * kStateDim) ? 1.0f : 0.0f;
+  for (long k = 0; k < a; ++k) m[k] = state_at(world, slots_[k], t, s + k * learning::kStateDim) ? 1.0f : 0.0f;
   const PolicyStep out = net_->step(states, attr_, mask, hidden_, map_);
   hidden_ = out.hidden;
   actions_ = net_->action(out.mu, config_.mode, generator_).contiguous();
@@ -213,7 +213,7 @@ void ImapController::act(const WorldView& world, std::span<const int> agents, st
       IMAPSIM_FAIL("imap controller: agent ", id, " is not in the policy scene (not given at reset or not present at step ",
                    anchor_step_, ")");
     }
-    const float* act = actions_.data_ptr<float>() + slot * kActionDim;
+    const float* act = actions_.data_ptr<float>() + slot * learning::kActionDim;
     out[k] = Action{act[0], act[1]};
   }
 }

@@ -14,7 +14,7 @@
 //                   0 = keep the first frame for the whole episode)
 //
 // Policy scene. At each anchor step t_a the controller builds a window as WindowDataset does for
-// training (agents/imap/featurize.h: the same code): the frame centre is the scenario's ego when
+// training (learning/featurize.h: the same code): the frame centre is the scenario's ego when
 // it is present, otherwise the first present controlled agent; the scene holds the centre, every
 // present controlled agent and the nearest other present agents within agent_radius_m, up to
 // max_agents in all (controlled agents are never dropped, so the scene can be larger), ordered
@@ -50,7 +50,7 @@
 #include <torch/torch.h>
 
 #include "agents/controller.h"
-#include "agents/imap/featurize.h"
+#include "learning/featurize.h"
 #include "agents/imap/imap_registration.h"
 #include "agents/imap/model_io.h"
 
@@ -109,7 +109,7 @@ class ImapController final : public Controller {
   // Episode state.
   std::vector<int> controlled_;           // as given at reset
   std::vector<std::uint8_t> is_controlled_;  // per track
-  std::vector<MapSegment> segments_;      // of the episode's scenario
+  std::vector<learning::MapSegment> segments_;      // of the episode's scenario
   std::vector<int> slots_;                // policy scene: track index per slot
   std::vector<int> slot_of_;              // per track: slot or -1
   Se2 frame_;

@@ -4,10 +4,20 @@
 #include <limits>
 
 #include "agents/imap/fast_step.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
 namespace imapsim::imap {
+
+// The state layout and feature widths the policy shares with training (learning/).
+using learning::kActionDim;
+using learning::kCos;
+using learning::kMapPointDim;
+using learning::kSin;
+using learning::kSpeed;
+using learning::kStateDim;
+using learning::kX;
+using learning::kY;
 
 namespace F = torch::nn::functional;
 

@@ -17,6 +17,7 @@
 #include "env/dynamics.h"
 #include "env/road_graph.h"
 #include "env/scenario.h"
+#include "learning/scene_tensors.h"
 
 namespace imapsim::imap {
 
@@ -31,16 +32,9 @@ std::string_view to_string(Variant v);
 // Accepts "no_interact", "interact", "map" (and "map_nlls", which sets *nlls to true).
 std::optional<Variant> parse_variant(std::string_view name, bool* nlls = nullptr);
 
-// Per-agent attributes: [length_m, width_m, type one-hot (kNumAgentTypes)].
-inline constexpr int kAgentAttrDim = 2 + kNumAgentTypes;
-// Agent node input: normalised state (5) + attributes.
-inline constexpr int kAgentFeatureDim = 5 + kAgentAttrDim;
+// Agent node input: normalised state (5) + attributes (learning/scene_tensors.h).
+inline constexpr int kAgentFeatureDim = 5 + learning::kAgentAttrDim;
 static_assert(kAgentFeatureDim == 11);
-// Traffic-light classes of a map point: stop, caution, go, unknown (all zero: no light).
-inline constexpr int kNumLightClasses = 4;
-// Map point features: [x_m, y_m, ux, uy, light one-hot (4), road type one-hot (7)].
-inline constexpr int kMapPointDim = 4 + kNumLightClasses + kNumRoadTypes;
-static_assert(kMapPointDim == 15);
 // Local InterGNN edge features of agent j seen from agent i (receiver frame):
 // [dx g / 10, dy g / 10, relative velocity x / 10, y / 10, cos, sin of the relative heading,
 //  exp(-d / 10), ahead-in-lane] with g = 1 / (1 + d / 20), which bounds the offsets at 2, and

@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agents/imap/model_file.h"
+#include "learning/model_file.h"
 #include "env/core/error.h"
 
 namespace imapsim::imap {
@@ -10,7 +10,7 @@ namespace imapsim::imap {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string header_json(const ImapConfig& c, const WindowConfig& w, const std::string& record) {
+std::string header_json(const ImapConfig& c, const learning::WindowConfig& w, const std::string& record) {
   json j;
   j["format"] = kModelFormat;
   j["variant"] = std::string(to_string(c.variant));
@@ -24,13 +24,13 @@ std::string header_json(const ImapConfig& c, const WindowConfig& w, const std::s
   j["dynamics"] = {{"dt_s", c.dynamics.dt_s}, {"max_accel_mps2", c.dynamics.max_accel_mps2},
                    {"max_yaw_rate_radps", c.dynamics.max_yaw_rate_radps},
                    {"min_speed_mps", c.dynamics.min_speed_mps}};
-  j["window"] = window_header_json(w);
-  return finish_header_json(std::move(j), record);
+  j["window"] = learning::window_header_json(w);
+  return learning::finish_header_json(std::move(j), record);
 }
 
 void parse_header_json(const std::string& text, const std::string& where, ImapConfig* c,
-                       WindowConfig* w, std::string* record) {
-  const ModelHeaderReader h(text, where);
+                       learning::WindowConfig* w, std::string* record) {
+  const learning::ModelHeaderReader h(text, where);
   h.need_format(kModelFormat);
   std::string variant;
   h.need("variant", variant);
@@ -55,17 +55,17 @@ void parse_header_json(const std::string& text, const std::string& where, ImapCo
   if (record) *record = h.record();
 }
 
-void save_model(const fs::path& path, ImapNet& net, const WindowConfig& window, const std::string& record) {
-  save_model_file(path, *net, header_json(net->config(), window, record));
+void save_model(const fs::path& path, ImapNet& net, const learning::WindowConfig& window, const std::string& record) {
+  learning::save_model_file(path, *net, header_json(net->config(), window, record));
 }
 
 LoadedModel load_model(const fs::path& path) {
   torch::serialize::InputArchive ar;
-  const std::string header = read_model_file(path, ar, "an IMAP");
+  const std::string header = learning::read_model_file(path, ar, "an IMAP");
   LoadedModel m;
   parse_header_json(header, path.string(), &m.config, &m.window, &m.record_json);
   m.net = ImapNet(m.config);
-  load_model_parameters(path, *m.net, ar);
+  learning::load_model_parameters(path, *m.net, ar);
   return m;
 }
 

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "agents/imap/dataset.h"
+#include "learning/dataset.h"
 #include "agents/imap/imap_model.h"
 
 namespace imapsim::imap {
@@ -17,20 +17,20 @@ inline constexpr const char* kModelFormat = "imapsim-imap-v1";
 struct LoadedModel {
   ImapNet net{nullptr};
   ImapConfig config;
-  WindowConfig window;
+  learning::WindowConfig window;
   std::string record_json;  // training record written by the trainer ("{}" when none)
 };
 
 // Writes the model file (atomically: a temporary file renamed into place).
-void save_model(const std::filesystem::path& path, ImapNet& net, const WindowConfig& window,
+void save_model(const std::filesystem::path& path, ImapNet& net, const learning::WindowConfig& window,
                 const std::string& record_json = "{}");
 // Reads a model file; throws Error naming the file when it is not an IMAP model file or a
 // field is missing or has the wrong type.
 LoadedModel load_model(const std::filesystem::path& path);
 
 // Header JSON <-> config (exposed for checkpoints).
-std::string header_json(const ImapConfig& config, const WindowConfig& window, const std::string& record_json);
+std::string header_json(const ImapConfig& config, const learning::WindowConfig& window, const std::string& record_json);
 void parse_header_json(const std::string& json, const std::string& where, ImapConfig* config,
-                       WindowConfig* window, std::string* record_json);
+                       learning::WindowConfig* window, std::string* record_json);
 
 }  // namespace imapsim::imap

@@ -1,12 +1,12 @@
 #include "agents/imap/rollout.h"
 
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
 namespace imapsim::imap {
 
-HistoryEncoding encode_history(ImapNet& net, const SceneTensors& scene, int current, int history_steps) {
-  IMAPSIM_CHECK(scene.states.dim() == 4 && scene.states.size(-1) == kStateDim, "scene states shape ",
+HistoryEncoding encode_history(ImapNet& net, const learning::SceneTensors& scene, int current, int history_steps) {
+  IMAPSIM_CHECK(scene.states.dim() == 4 && scene.states.size(-1) == learning::kStateDim, "scene states shape ",
                 scene.states.sizes());
   IMAPSIM_CHECK(current >= history_steps && current < scene.states.size(2), "current step ", current,
                 " with ", history_steps, " history steps outside T = ", scene.states.size(2));
@@ -60,7 +60,7 @@ RolloutResult rollout(ImapNet& net, const HistoryEncoding& enc, const RolloutOpt
   states.reserve(o.horizon), actions.reserve(o.horizon);
   for (int k = 1; k <= o.horizon; ++k) {
     actions.push_back(a);
-    s = unicycle_step(s, a, dyn);
+    s = learning::unicycle_step(s, a, dyn);
     if (forcing) s = fmask * o.forced_states.select(2, k - 1) + (1.0 - fmask) * s;
     states.push_back(s);
     if (k == o.horizon) break;

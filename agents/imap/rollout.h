@@ -8,20 +8,9 @@
 #include <torch/torch.h>
 
 #include "agents/imap/imap_model.h"
+#include "learning/scene_tensors.h"
 
 namespace imapsim::imap {
-
-// A batch of scenes in their policy frames (built by WindowDataset, or by a controller).
-struct SceneTensors {
-  torch::Tensor states;      // [B, A, T, 5] logged states; T >= history_steps + 1
-  torch::Tensor valid;       // [B, A, T] float 0/1
-  torch::Tensor attr;        // [B, A, kAgentAttrDim]
-  torch::Tensor map_points;  // [B, L, P, kMapPointDim]
-  torch::Tensor map_mask;    // [B, L, P] float 0/1
-  // Training only (AugmentConfig::force_probability): [B, A] 1 where the agent is teacher-forced
-  // along states[:, :, current + 1 ..] during the rollout; undefined when nobody is.
-  torch::Tensor forced;
-};
 
 // State after teacher-forced history encoding: everything a rollout starts from.
 struct HistoryEncoding {
@@ -51,7 +40,7 @@ struct RolloutResult {
 // Encodes steps [current - history_steps, current] of `scene` with teacher forcing (h = 0 at
 // the first step). `current` is the time index of the current step in scene.states (T axis).
 // An agent invalid at a history step is masked at that step and keeps its hidden state.
-HistoryEncoding encode_history(ImapNet& net, const SceneTensors& scene, int current, int history_steps);
+HistoryEncoding encode_history(ImapNet& net, const learning::SceneTensors& scene, int current, int history_steps);
 
 // Repeats every scene of `enc` n times along the batch axis (scene b -> rows b*n .. b*n+n-1),
 // so n candidate rollouts share one history encoding.

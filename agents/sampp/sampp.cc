@@ -2,7 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agents/imap/model_file.h"
+#include "learning/model_file.h"
 #include "env/core/error.h"
 
 namespace imapsim::sampp {
@@ -10,7 +10,7 @@ namespace imapsim::sampp {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string sampp_header_json(const SamppConfig& c, const imap::WindowConfig& w, const std::string& record) {
+std::string sampp_header_json(const SamppConfig& c, const learning::WindowConfig& w, const std::string& record) {
   json j;
   j["format"] = kSamppFormat;
   j["variant"] = std::string(to_string(c.variant));
@@ -18,13 +18,13 @@ std::string sampp_header_json(const SamppConfig& c, const imap::WindowConfig& w,
   j["history_steps"] = c.history_steps, j["horizon"] = c.horizon;
   j["position_scale_m"] = c.position_scale_m, j["speed_scale_mps"] = c.speed_scale_mps;
   j["size_scale_m"] = c.size_scale_m, j["step_scale_m"] = c.step_scale_m, j["dt_s"] = c.dt_s;
-  j["window"] = imap::window_header_json(w);
-  return imap::finish_header_json(std::move(j), record);
+  j["window"] = learning::window_header_json(w);
+  return learning::finish_header_json(std::move(j), record);
 }
 
 void parse_sampp_header(const std::string& text, const std::string& where, SamppConfig* c,
-                        imap::WindowConfig* w, std::string* record) {
-  const imap::ModelHeaderReader h(text, where);
+                        learning::WindowConfig* w, std::string* record) {
+  const learning::ModelHeaderReader h(text, where);
   h.need_format(kSamppFormat);
   std::string variant;
   h.need("variant", variant);
@@ -44,17 +44,17 @@ void parse_sampp_header(const std::string& text, const std::string& where, Sampp
   if (record) *record = h.record();
 }
 
-void save_sampp(const fs::path& path, SamppNet& net, const imap::WindowConfig& window, const std::string& record) {
-  imap::save_model_file(path, *net, sampp_header_json(net->config(), window, record));
+void save_sampp(const fs::path& path, SamppNet& net, const learning::WindowConfig& window, const std::string& record) {
+  learning::save_model_file(path, *net, sampp_header_json(net->config(), window, record));
 }
 
 LoadedSampp load_sampp(const fs::path& path) {
   torch::serialize::InputArchive ar;
-  const std::string header = imap::read_model_file(path, ar, "a SAMPP");
+  const std::string header = learning::read_model_file(path, ar, "a SAMPP");
   LoadedSampp m;
   parse_sampp_header(header, path.string(), &m.config, &m.window, &m.record_json);
   m.net = SamppNet(m.config);
-  imap::load_model_parameters(path, *m.net, ar);
+  learning::load_model_parameters(path, *m.net, ar);
   m.net->eval();
   return m;
 }
@@ -64,7 +64,7 @@ bool is_sampp_model_file(const fs::path& path) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) return false;
     torch::serialize::InputArchive ar;
-    const json j = json::parse(imap::read_model_file(path, ar, "a SAMPP"));
+    const json j = json::parse(learning::read_model_file(path, ar, "a SAMPP"));
     return j.is_object() && j.contains("format") && j.at("format").is_string() &&
            j.at("format").get<std::string>() == kSamppFormat;
   } catch (...) {
@@ -72,7 +72,7 @@ bool is_sampp_model_file(const fs::path& path) {
   }
 }
 
-torch::Tensor forward_scene(SamppNet& net, const imap::SceneTensors& scene, int current) {
+torch::Tensor forward_scene(SamppNet& net, const learning::SceneTensors& scene, int current) {
   const auto& c = net->config();
   if (!scene.states.defined() || scene.states.dim() != 4 || scene.states.size(3) != 5)
     IMAPSIM_FAIL("SAMPP: scene states must be [B, A, T, 5]");
@@ -88,7 +88,7 @@ torch::Tensor forward_scene(SamppNet& net, const imap::SceneTensors& scene, int 
   return net->forward(scene.states, scene.valid, scene.attr, current, fut, fut_valid);
 }
 
-torch::Tensor predict_positions(SamppNet& net, const imap::SceneTensors& scene, int current) {
+torch::Tensor predict_positions(SamppNet& net, const learning::SceneTensors& scene, int current) {
   torch::NoGradGuard no_grad;
   net->eval();
   auto pos = forward_scene(net, scene, current);

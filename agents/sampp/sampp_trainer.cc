@@ -10,7 +10,7 @@ namespace imapsim::sampp {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-torch::Tensor target_mask(const SamppConfig& c, const imap::SceneTensors& batch, int current) {
+torch::Tensor target_mask(const SamppConfig& c, const learning::SceneTensors& batch, int current) {
   auto m = batch.valid.narrow(2, current + 1, c.horizon) * batch.valid.select(2, current).unsqueeze(-1);
   if (c.variant == SamppVariant::kPlan) {
     m = m.clone();
@@ -35,7 +35,7 @@ struct Forward {
   torch::Tensor pred, mask, loss;
 };
 
-Forward forward(SamppNet& net, const imap::SceneTensors& batch, int current, double delta) {
+Forward forward(SamppNet& net, const learning::SceneTensors& batch, int current, double delta) {
   Forward f;
   f.pred = forward_scene(net, batch, current);
   f.mask = target_mask(net->config(), batch, current);
@@ -43,33 +43,33 @@ Forward forward(SamppNet& net, const imap::SceneTensors& batch, int current, dou
   return f;
 }
 
-void check_fits(const SamppConfig& m, const imap::WindowConfig& w, const std::string& where) {
+void check_fits(const SamppConfig& m, const learning::WindowConfig& w, const std::string& where) {
   if (m.horizon != w.horizon || m.history_steps != w.history_steps)
     IMAPSIM_FAIL(where, ": SAMPP horizon/history ", m.horizon, "/", m.history_steps, " differ from the windows' ",
                  w.horizon, "/", w.history_steps);
 }
 }  // namespace
 
-imap::EvalStats evaluate_sampp(SamppNet& net, const imap::WindowDataset& data, int batch_size, double delta) {
+learning::EvalStats evaluate_sampp(SamppNet& net, const learning::WindowDataset& data, int batch_size, double delta) {
   torch::NoGradGuard no_grad;
   check_fits(net->config(), data.config(), "evaluate");
   const int current = data.config().history_steps;
-  imap::PredictionMetrics metrics(data.config(), net->config().dt_s);
+  learning::PredictionMetrics metrics(data.config(), net->config().dt_s);
   std::vector<std::size_t> idx;
   for (std::size_t start = 0; start < data.size(); start += static_cast<std::size_t>(batch_size)) {
     idx.clear();
     for (std::size_t i = start; i < std::min(data.size(), start + batch_size); ++i) idx.push_back(i);
-    const imap::SceneTensors batch = data.batch(idx);
+    const learning::SceneTensors batch = data.batch(idx);
     const Forward f = forward(net, batch, current, delta);
     metrics.add(batch, f.pred, f.mask, f.loss.item<double>());
   }
   return metrics.result();
 }
 
-SamppTrainResult train_sampp(const SamppTrainConfig& config, const imap::WindowDataset& train,
-                             const imap::WindowDataset& val, std::ostream* log) {
-  const imap::TrainConfig& c = config.train;
-  imap::check_train_inputs(c, train, val);
+SamppTrainResult train_sampp(const SamppTrainConfig& config, const learning::WindowDataset& train,
+                             const learning::WindowDataset& val, std::ostream* log) {
+  const learning::TrainLoopConfig& c = config.train;
+  learning::check_train_inputs(c, train, val);
   check_fits(config.model, c.window, "train");
   check_fits(config.model, train.config(), "train data");
   check_fits(config.model, val.config(), "validation data");
@@ -80,17 +80,17 @@ SamppTrainResult train_sampp(const SamppTrainConfig& config, const imap::WindowD
   result.net = SamppNet(config.model);
   SamppNet& net = result.net;
   const int current = c.window.history_steps;
-  imap::TrainHooks hooks;
+  learning::TrainHooks hooks;
   hooks.module = net.ptr().get();
-  hooks.loss = [&](const imap::SceneTensors& batch) { return forward(net, batch, current, c.huber_delta).loss; };
-  hooks.evaluate = [&](const imap::WindowDataset& data, int batch_size) {
+  hooks.loss = [&](const learning::SceneTensors& batch) { return forward(net, batch, current, c.huber_delta).loss; };
+  hooks.evaluate = [&](const learning::WindowDataset& data, int batch_size) {
     return evaluate_sampp(net, data, batch_size, c.huber_delta);
   };
   hooks.save_model = [&](const fs::path& out, const std::string& rec) { save_sampp(out, net, c.window, rec); };
   hooks.header_json = sampp_header_json(config.model, c.window, "{}");
   hooks.check_resume = [&](const std::string& header, const std::string& where) {
     SamppConfig saved;
-    imap::WindowConfig saved_window;
+    learning::WindowConfig saved_window;
     parse_sampp_header(header, where, &saved, &saved_window, nullptr);
     if (saved.variant != config.model.variant)
       IMAPSIM_FAIL(where, ": checkpoint model '", to_string(saved.variant), "' differs from --model '",
@@ -99,7 +99,7 @@ SamppTrainResult train_sampp(const SamppTrainConfig& config, const imap::WindowD
       IMAPSIM_FAIL(where, ": checkpoint sizes (embed ", saved.embed, ", hidden ", saved.hidden, ", heads ",
                    saved.heads, ") differ from this run's");
   };
-  auto h = imap::run_training(c, hooks, train, val, log);
+  auto h = learning::run_training(c, hooks, train, val, log);
   result.epochs = std::move(h.epochs);
   result.best_epoch = h.best_epoch;
   return result;

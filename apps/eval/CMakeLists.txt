@@ -1,7 +1,7 @@
 # apps/eval: the prediction table of `imapsim eval prediction` (scoring, bootstrap, predictors).
 imapsim_library(imapsim_prediction_eval
   SOURCES prediction_metrics.cc predictors.cc prediction_eval.cc
-  PUBLIC_DEPS imapsim_imap nlohmann_json::nlohmann_json
+  PUBLIC_DEPS imapsim_learning imapsim_imap nlohmann_json::nlohmann_json
   PRIVATE_DEPS imapsim_sampp)
 imapsim_torch_pch(imapsim_prediction_eval)
 

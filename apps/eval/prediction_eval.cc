@@ -13,12 +13,12 @@
 
 namespace imapsim::eval {
 
-imap::WindowDataset evaluation_windows(std::vector<Scenario> scenes, const PredictionEvalConfig& c) {
+learning::WindowDataset evaluation_windows(std::vector<Scenario> scenes, const PredictionEvalConfig& c) {
   const int first = c.window.history_steps;
-  return imap::WindowDataset(std::move(scenes), c.window, first, c.all_windows ? 60 : first, 1);
+  return learning::WindowDataset(std::move(scenes), c.window, first, c.all_windows ? 60 : first, 1);
 }
 
-void evaluate_row(Predictor& predictor, const imap::WindowDataset& data, const PredictionEvalConfig& c,
+void evaluate_row(Predictor& predictor, const learning::WindowDataset& data, const PredictionEvalConfig& c,
                   RowResult& row) {
   const auto start = std::chrono::steady_clock::now();
   row.sums.assign(data.num_scenes(), SceneSums{});
@@ -184,7 +184,7 @@ nlohmann::json report_json(const PredictionReport& r, const SceneBootstrap& boot
           {"data_has_map", r.data_has_map}, {"bootstrap_resamples", r.bootstrap_resamples}, {"rows", rows}};
 }
 
-nlohmann::json shard_json(const PredictionReport& report, const imap::WindowDataset& data) {
+nlohmann::json shard_json(const PredictionReport& report, const learning::WindowDataset& data) {
   nlohmann::json j;
   j["scenes"] = nlohmann::json::array();
   for (std::size_t s = 0; s < data.num_scenes(); ++s) j["scenes"].push_back(data.scene(static_cast<int>(s)).name);

@@ -9,14 +9,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agents/imap/dataset.h"
+#include "learning/dataset.h"
 #include "apps/eval/prediction_metrics.h"
 #include "apps/eval/predictors.h"
 
 namespace imapsim::eval {
 
 struct PredictionEvalConfig {
-  imap::WindowConfig window;  // max_agents: the ego and the nearest others within 50 m
+  learning::WindowConfig window;  // max_agents: the ego and the nearest others within 50 m
   bool all_windows = false;   // false: start step 10 only; true: every start step 10..60
   int batch_size = 32;
   SelectionConfig selection;
@@ -44,10 +44,10 @@ struct PredictionReport {
 };
 
 // The evaluation windows of `scenes` under `config` (start step 10, or 10..60).
-imap::WindowDataset evaluation_windows(std::vector<Scenario> scenes, const PredictionEvalConfig& config);
+learning::WindowDataset evaluation_windows(std::vector<Scenario> scenes, const PredictionEvalConfig& config);
 
 // Runs `predictor` on every window of `data` and fills row.sums (one entry per scene).
-void evaluate_row(Predictor& predictor, const imap::WindowDataset& data, const PredictionEvalConfig& config,
+void evaluate_row(Predictor& predictor, const learning::WindowDataset& data, const PredictionEvalConfig& config,
                   RowResult& row);
 
 // The table as text: means, 95% intervals of the others columns, and paired intervals of each
@@ -61,7 +61,7 @@ nlohmann::json report_json(const PredictionReport& report, const SceneBootstrap&
 // A rank's part of a distributed table (its rows' per-scene sums, with the scenes' names) and the
 // whole table from every rank's part: scenes in `load_order` (name -> position in the loaded
 // order, which the one-process table follows). `like` gives everything but the sums.
-nlohmann::json shard_json(const PredictionReport& report, const imap::WindowDataset& data);
+nlohmann::json shard_json(const PredictionReport& report, const learning::WindowDataset& data);
 PredictionReport merge_shards(const PredictionReport& like, const std::vector<nlohmann::json>& shards,
                               const std::map<std::string, int>& load_order);
 

@@ -5,7 +5,7 @@
 #include <limits>
 #include <random>
 
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
 namespace imapsim::eval {
@@ -24,7 +24,7 @@ const char* column_name(Column c) {
   return "?";
 }
 
-void accumulate_errors(const imap::SceneTensors& scene, const torch::Tensor& pred, int current,
+void accumulate_errors(const learning::SceneTensors& scene, const torch::Tensor& pred, int current,
                        std::span<const int> scene_of_row, const SelectionConfig& selection,
                        std::vector<SceneSums>& sums, std::span<const std::uint8_t> on_lane) {
   const auto& st = scene.states;
@@ -65,12 +65,12 @@ void accumulate_errors(const imap::SceneTensors& scene, const torch::Tensor& pre
         if (!valid_over(0, t - 1)) continue;
         col = kOthers;
       }
-      const double* s = S + (bi * a + ai) * t * imap::kStateDim;
+      const double* s = S + (bi * a + ai) * t * learning::kStateDim;
       const double* q = P + (bi * a + ai) * horizon * 2;
       double ade = 0.0, fde = 0.0;
       for (long k = 0; k < horizon; ++k) {
-        const double* g = s + (current + 1 + k) * imap::kStateDim;
-        const double dx = q[2 * k] - g[imap::kX], dy = q[2 * k + 1] - g[imap::kY];
+        const double* g = s + (current + 1 + k) * learning::kStateDim;
+        const double dx = q[2 * k] - g[learning::kX], dy = q[2 * k + 1] - g[learning::kY];
         const double e = std::sqrt(dx * dx + dy * dy);
         if (!std::isfinite(e))
           IMAPSIM_FAIL("non-finite prediction for window row ", bi, ", agent ", ai, " at step ", k + 1);
@@ -79,12 +79,12 @@ void accumulate_errors(const imap::SceneTensors& scene, const torch::Tensor& pre
       }
       ColumnSums one{ade / static_cast<double>(horizon), fde, 1};
       sums[si][col].add(one);
-      const bool moving = s[current * imap::kStateDim + imap::kSpeed] > selection.moving_speed_mps;
+      const bool moving = s[current * learning::kStateDim + learning::kSpeed] > selection.moving_speed_mps;
       if (col == kEgo) {
         if (moving) sums[si][kEgoMoving].add(one);
         continue;
       }
-      const double* type_one_hot = At + (bi * a + ai) * imap::kAgentAttrDim + 2;
+      const double* type_one_hot = At + (bi * a + ai) * learning::kAgentAttrDim + 2;
       if (type_one_hot[static_cast<int>(AgentType::kPedestrian)] > 0.5) sums[si][kPedestrians].add(one);
       if (!moving) continue;
       sums[si][kMoving].add(one);

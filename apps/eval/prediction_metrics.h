@@ -18,7 +18,7 @@
 
 #include <torch/torch.h>
 
-#include "agents/imap/rollout.h"
+#include "learning/scene_tensors.h"
 #include "env/scenario.h"
 
 namespace imapsim::eval {
@@ -48,7 +48,7 @@ struct SelectionConfig {
 // mismatches or a non-finite prediction of a scored agent (naming the row and agent).
 // on_lane[b * A + a] != 0 marks agents whose end point is on the lane map (lane_coverage); empty:
 // the on/off-lane columns stay empty.
-void accumulate_errors(const imap::SceneTensors& scene, const torch::Tensor& pred, int current,
+void accumulate_errors(const learning::SceneTensors& scene, const torch::Tensor& pred, int current,
                        std::span<const int> scene_of_row, const SelectionConfig& selection,
                        std::vector<SceneSums>& sums, std::span<const std::uint8_t> on_lane = {});
 

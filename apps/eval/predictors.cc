@@ -1,7 +1,8 @@
 #include "apps/eval/predictors.h"
 
 #include "agents/imap/model_io.h"
-#include "agents/imap/torch_unicycle.h"
+#include "agents/imap/rollout.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 #include "agents/sampp/sampp.h"
 
@@ -12,11 +13,11 @@ namespace {
 class ConstantVelocity final : public Predictor {
  public:
   explicit ConstantVelocity(double dt) : dt_(dt) {}
-  torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) override {
+  torch::Tensor predict(const learning::SceneTensors& scene, int current, int horizon) override {
     auto s = scene.states.select(2, current);                       // [B, A, 5]
-    auto vel = s.narrow(-1, imap::kCos, 2) * s.narrow(-1, imap::kSpeed, 1);  // [B, A, 2]
+    auto vel = s.narrow(-1, learning::kCos, 2) * s.narrow(-1, learning::kSpeed, 1);  // [B, A, 2]
     auto k = torch::arange(1, horizon + 1, s.options()).view({1, 1, horizon, 1}) * dt_;
-    return s.narrow(-1, imap::kX, 2).unsqueeze(2) + vel.unsqueeze(2) * k;
+    return s.narrow(-1, learning::kX, 2).unsqueeze(2) + vel.unsqueeze(2) * k;
   }
 
  private:
@@ -28,16 +29,16 @@ class ImapRollout final : public Predictor {
   explicit ImapRollout(const std::filesystem::path& file) : model_(imap::load_model(file)) {
     model_.net->eval();
   }
-  torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) override {
+  torch::Tensor predict(const learning::SceneTensors& scene, int current, int horizon) override {
     torch::InferenceMode guard;
     auto enc = imap::encode_history(model_.net, scene, current, model_.window.history_steps);
     imap::RolloutOptions o;
     o.horizon = horizon;
     auto r = imap::rollout(model_.net, enc, o);
-    return r.states.narrow(-1, imap::kX, 2);
+    return r.states.narrow(-1, learning::kX, 2);
   }
   bool uses_map() const override { return model_.config.variant == imap::Variant::kMap; }
-  imap::MapSelection map_selection() const override { return model_.window.map_selection; }
+  learning::MapSelection map_selection() const override { return model_.window.map_selection; }
 
  private:
   imap::LoadedModel model_;
@@ -48,7 +49,7 @@ class SamppDecoder final : public Predictor {
   explicit SamppDecoder(const std::filesystem::path& file) : model_(sampp::load_sampp(file)) {
     model_.net->eval();
   }
-  torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) override {
+  torch::Tensor predict(const learning::SceneTensors& scene, int current, int horizon) override {
     torch::InferenceMode guard;
     auto p = sampp::predict_positions(model_.net, scene, current);
     IMAPSIM_CHECK(p.size(2) >= horizon, "SAMPP model predicts ", p.size(2), " steps, the table needs ", horizon);

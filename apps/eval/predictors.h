@@ -9,8 +9,8 @@
 
 #include <torch/torch.h>
 
-#include "agents/imap/featurize.h"
-#include "agents/imap/rollout.h"
+#include "learning/featurize.h"
+#include "learning/scene_tensors.h"
 
 namespace imapsim::eval {
 
@@ -18,12 +18,12 @@ class Predictor {
  public:
   virtual ~Predictor() = default;
   // Positions [B, A, horizon, 2] from the history up to `current` (inference mode).
-  virtual torch::Tensor predict(const imap::SceneTensors& scene, int current, int horizon) = 0;
+  virtual torch::Tensor predict(const learning::SceneTensors& scene, int current, int horizon) = 0;
   // True when the model reads the map (reported as "no map input" on map-less data).
   virtual bool uses_map() const { return false; }
   // How the windows it predicts must spend their map budget: the model's training rule (the
   // agents and their order are the same either way, so every row scores the same agents).
-  virtual imap::MapSelection map_selection() const { return imap::MapSelection::kCentre; }
+  virtual learning::MapSelection map_selection() const { return learning::MapSelection::kCentre; }
 };
 
 // Constant speed along the logged heading of the current step (the trainer's CV, and the

@@ -1,6 +1,6 @@
 # Scene loaders. Third-party parsers/decoders stay inside their .cc files (zlib in gzip.cc).
 imapsim_library(imapsim_io
-  SOURCES scenario_loader.cc scenario_summary.cc womd_json.cc json_reader.cc gzip.cc
+  SOURCES scenario_loader.cc scenario_dir.cc scenario_summary.cc womd_json.cc json_reader.cc gzip.cc
   PUBLIC_DEPS imapsim_env_core
   PRIVATE_DEPS nlohmann_json::nlohmann_json ZLIB::ZLIB imapsim_womd_tfrecord imapsim_lyft_zarr
                imapsim_commonroad)

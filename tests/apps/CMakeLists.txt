@@ -20,7 +20,7 @@ imapsim_test(sim_agents_test
   SOURCES sim_agents_test.cc
   DEPS imapsim_sim_agents_eval imapsim_io)
 
-# Several imapsim processes on loopback (agents/imap/distributed.h): training ranks against one
+# Several imapsim processes on loopback (learning/distributed.h): training ranks against one
 # process, the sim-agents table over ranks, dead and mismatched ranks.
 imapsim_test(distributed_test
   SOURCES distributed_test.cc

@@ -1,4 +1,4 @@
-// Several imapsim processes as one (agents/imap/distributed.h), on loopback, as a user runs them:
+// Several imapsim processes as one (learning/distributed.h), on loopback, as a user runs them:
 // two training ranks end with the parameters of one process computing the same gradient slices,
 // the sim-agents table split over two ranks equals the one-process table, and a rank that dies,
 // never joins, or was started with other settings makes the others stop with a clear error.

@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "agents/imap/model_io.h"
-#include "agents/imap/scenario_dir.h"
-#include "agents/imap/torch_unicycle.h"
+#include "env/io/scenario_dir.h"
+#include "learning/torch_unicycle.h"
 #include "apps/eval/prediction_eval.h"
 #include "env/core/error.h"
 #include "tests/support/test_data.h"
@@ -17,26 +17,26 @@ constexpr int kCurrent = 10, kHorizon = 30, kSteps = kCurrent + 1 + kHorizon;
 
 // Three agents driving straight along +x at constant speed: 0 = ego (from the origin), 1 at
 // y = 5 m, 2 at y = -5 m. Speeds 10, 0.5 and 8 m/s.
-imap::SceneTensors straight_scene() {
-  imap::SceneTensors s;
+learning::SceneTensors straight_scene() {
+  learning::SceneTensors s;
   const float speed[3] = {10.0f, 0.5f, 8.0f}, y[3] = {0.0f, 5.0f, -5.0f};
-  s.states = torch::zeros({1, 3, kSteps, imap::kStateDim});
+  s.states = torch::zeros({1, 3, kSteps, learning::kStateDim});
   s.valid = torch::ones({1, 3, kSteps});
-  s.attr = torch::zeros({1, 3, imap::kAgentAttrDim});
+  s.attr = torch::zeros({1, 3, learning::kAgentAttrDim});
   for (int a = 0; a < 3; ++a)
     for (int t = 0; t < kSteps; ++t) {
       auto st = s.states[0][a][t];
-      st[imap::kX] = speed[a] * 0.1f * (t - kCurrent);
-      st[imap::kY] = y[a];
-      st[imap::kCos] = 1.0f;
-      st[imap::kSpeed] = speed[a];
+      st[learning::kX] = speed[a] * 0.1f * (t - kCurrent);
+      st[learning::kY] = y[a];
+      st[learning::kCos] = 1.0f;
+      st[learning::kSpeed] = speed[a];
     }
-  s.map_points = torch::zeros({1, 1, 2, imap::kMapPointDim});
+  s.map_points = torch::zeros({1, 1, 2, learning::kMapPointDim});
   s.map_mask = torch::zeros({1, 1, 2});
   return s;
 }
 
-torch::Tensor logged_future(const imap::SceneTensors& s) {
+torch::Tensor logged_future(const learning::SceneTensors& s) {
   return s.states.narrow(2, kCurrent + 1, kHorizon).narrow(-1, 0, 2).clone();
 }
 
@@ -104,7 +104,7 @@ TEST(PredictionMetrics, PerGroupColumnsSplitTheMovingEgoOnLaneOthersAndPedestria
   EXPECT_EQ(sums[0][kMovingOnLane].count, 1);   // agent 2: moving, on the lane map
   EXPECT_EQ(sums[0][kMovingOffLane].count, 0);  // agent 1 is not moving
   // The ego standing still is not a moving ego; without lane flags the split stays empty.
-  s.states.select(1, 0).select(-1, imap::kSpeed).fill_(0.0f);
+  s.states.select(1, 0).select(-1, learning::kSpeed).fill_(0.0f);
   std::vector<SceneSums> again(1);
   accumulate_errors(s, logged_future(s), kCurrent, rows, {}, again);
   EXPECT_EQ(again[0][kEgo].count, 1);
@@ -177,8 +177,8 @@ TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
   mc.variant = imap::Variant::kMap;
   imap::ImapNet net(mc);
   const auto file = testing::temp_dir() / "random_map.pt";
-  imap::save_model(file, net, imap::WindowConfig{});
-  auto scenes = imap::load_scenario_dir(testing::shared_data_dir() / "womd" / "val", 2);
+  imap::save_model(file, net, learning::WindowConfig{});
+  auto scenes = load_scenario_dir(testing::shared_data_dir() / "womd" / "val", 2);
   PredictionEvalConfig config;
   config.all_windows = true;
   config.batch_size = 16;

@@ -200,7 +200,7 @@ fs::path tiny_imap_model() {
     c.variant = imap::Variant::kMap;
     c.hidden = 16, c.gnn_width = 8, c.embed = 16, c.intent_heads = 4;
     imap::ImapNet net(c);
-    imap::WindowConfig w;
+    learning::WindowConfig w;
     w.max_agents = 16, w.max_polylines = 24, w.points_per_segment = 10;
     const fs::path p = imapsim::testing::temp_dir() / "planner_controller_tiny_imap.pt";
     imap::save_model(p, net, w);

@@ -6,7 +6,7 @@
 // (ego-centred; here the identity because the ego sits at the origin facing +x).
 #include <vector>
 
-#include "agents/imap/dataset.h"
+#include "learning/dataset.h"
 #include "agents/imap/imap_model.h"
 #include "planners/predictor.h"
 #include "tests/support/scene_builder.h"
@@ -28,12 +28,12 @@ inline Scenario lane_change_scene() {
 // max_agents above the scene's 4 pads the A axis with absent agents (valid 0), as windows of
 // real scenes with few agents are padded.
 inline PlanningScene planning_scene(const Scenario& s, int log_horizon = 50, int max_agents = 4) {
-  imap::WindowConfig wc;
+  learning::WindowConfig wc;
   wc.history_steps = 10;
   wc.horizon = log_horizon;
   wc.max_agents = max_agents;
   wc.max_polylines = 16;
-  imap::WindowDataset data({s}, wc, 10, 10);
+  learning::WindowDataset data({s}, wc, 10, 10);
   const std::vector<std::size_t> first{0};
   PlanningScene ps;
   ps.scene = data.batch(first);

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 #include "planners/constant_velocity_predictor.h"
 #include "planners/ego_rollout.h"
@@ -30,7 +30,7 @@ TEST(EgoRollout, MatchesTheEngineUnicycle) {
   AgentState s{1.0, -2.0, std::cos(0.3), std::sin(0.3), 4.0};
   for (int k = 0; k < 4; ++k) {
     s = step_unicycle(s, {actions[0][k][0].item<double>(), actions[0][k][1].item<double>()}, DynamicsConfig{});
-    const auto got = imap::to_states(states[0].narrow(0, k, 1))[0];
+    const auto got = learning::to_states(states[0].narrow(0, k, 1))[0];
     EXPECT_NEAR(got.x_m, s.x_m, 1e-12);
     EXPECT_NEAR(got.y_m, s.y_m, 1e-12);
     EXPECT_NEAR(got.cos_heading, s.cos_heading, 1e-12);

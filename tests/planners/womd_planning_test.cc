@@ -4,7 +4,7 @@
 // seed), so this checks the plumbing on real geometry, not plan quality under IMAP.
 #include <gtest/gtest.h>
 
-#include "agents/imap/scenario_dir.h"
+#include "env/io/scenario_dir.h"
 #include "planners/ego_rollout.h"
 #include "planners/ilf_mpc.h"
 #include "planners/ibr_mpc.h"
@@ -27,7 +27,7 @@ struct RealProblem {
 
 // The first scenes of val/ (name order) that have 5 s of future after step 10.
 std::vector<RealProblem> real_problems(int count) {
-  const auto scenes = imap::load_scenario_dir(imapsim::testing::shared_data_dir() / "womd" / "val", count + 2);
+  const auto scenes = load_scenario_dir(imapsim::testing::shared_data_dir() / "womd" / "val", count + 2);
   std::vector<RealProblem> out;
   for (const auto& s : scenes) {
     if (static_cast<int>(out.size()) == count) break;

@@ -16,7 +16,7 @@
 #include <fstream>
 
 #include "agents/imap/rollout.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "agents/registry.h"
 #include "env/core/error.h"
 #include "env/env.h"
@@ -25,6 +25,7 @@
 #include "tests/support/test_data.h"
 
 namespace imapsim::imap {
+using namespace learning;  // the window, tensor and loss helpers the IMAP code is built on
 namespace {
 
 namespace fs = std::filesystem;

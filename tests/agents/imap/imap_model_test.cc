@@ -5,6 +5,7 @@
 #include "agents/imap/rollout.h"
 
 namespace imapsim::imap {
+using namespace learning;  // the window, tensor and loss helpers the IMAP code is built on
 namespace {
 
 constexpr double kTol = 1e-5;

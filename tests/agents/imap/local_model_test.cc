@@ -4,9 +4,10 @@
 #include <gtest/gtest.h>
 
 #include "agents/imap/imap_model.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 
 namespace imapsim::imap {
+using namespace learning;  // the window, tensor and loss helpers the IMAP code is built on
 namespace {
 
 ImapNet local_net(Variant v, std::uint64_t seed = 5) {

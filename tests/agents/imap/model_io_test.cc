@@ -4,12 +4,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agents/imap/model_file.h"
+#include "learning/model_file.h"
 #include "agents/imap/rollout.h"
 #include "env/core/error.h"
 #include "tests/support/test_data.h"
 
 namespace imapsim::imap {
+using namespace learning;  // the window, tensor and loss helpers the IMAP code is built on
 namespace {
 
 TEST(ModelIo, RoundTripRebuildsTheSameModel) {

@@ -2,9 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 
 namespace imapsim::imap {
+using namespace learning;  // the window, tensor and loss helpers the IMAP code is built on
 namespace {
 
 SceneTensors random_scene(long b, long a, long t, std::uint64_t seed) {

@@ -2,18 +2,21 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "agents/imap/model_io.h"
 #include "env/core/error.h"
 #include "tests/support/test_data.h"
-#include "tiny_scenes.h"
+#include "tests/support/tiny_scenes.h"
 
 namespace imapsim::imap {
+using namespace learning;  // the window, tensor and loss helpers the IMAP code is built on
 namespace {
 
 namespace fs = std::filesystem;
+using testing::tiny_scene;
 
 WindowConfig tiny_window() {
   WindowConfig w;
@@ -169,21 +172,41 @@ TEST(Trainer, ResumedRunEqualsUninterruptedRun) {
   EXPECT_THROW(train_imap(wrong, data.train, data.val, nullptr), Error);
 }
 
-TEST(Trainer, ImitationLossIgnoresInvalidSamples) {
-  auto pred = torch::zeros({1, 2, 3, 5});
-  pred.select(-1, 2).fill_(1.0);
-  auto target = pred.clone();
-  target[0][1] = torch::tensor({-10000.0f, -10000.0f, 0.0f, 1.0f, 0.0f});
-  auto valid = torch::ones({1, 2, 3});
-  valid[0][1].zero_();
-  EXPECT_EQ(imitation_loss(pred, target, valid, 1.0, 1.0).item<float>(), 0.0f);
-  // Heading error is wrapped: +179 deg vs -179 deg is 2 deg apart, not 358.
-  auto p = torch::zeros({1, 1, 1, 5}), t = torch::zeros({1, 1, 1, 5});
-  const double a = 179.0 * M_PI / 180.0;
-  p[0][0][0][2] = std::cos(a), p[0][0][0][3] = std::sin(a);
-  t[0][0][0][2] = std::cos(-a), t[0][0][0][3] = std::sin(-a);
-  const double err = 2.0 * M_PI / 180.0;
-  EXPECT_NEAR(imitation_loss(p, t, torch::ones({1, 1, 1}), 1.0, 1.0).item<float>(), 0.5 * err * err, 1e-6);
+TEST(Trainer, LocalReactionRecipeTrainsAndLogsMapAttention) {
+  const fs::path out = fs::temp_directory_path() / "imapsim_reaction_training" / "m.pt";
+  fs::remove_all(out.parent_path());
+  WindowConfig w;
+  w.max_agents = 4, w.max_polylines = 8, w.points_per_segment = 5, w.horizon = 20;
+  w.map_selection = MapSelection::kAgents;
+  std::vector<Scenario> scenes;
+  for (double off : {0.0, 100.0, 200.0}) {
+    Scenario sc = tiny_scene({{0, 0, 0, 12}, {15, 0, 0, 10}, {5, 3.5, 0, 8}}, 91, off);
+    Polyline lane;
+    lane.type = RoadType::kLane;
+    for (int k = 0; k <= 400; ++k) lane.points_m.push_back({off - 10.0 + k * 0.5, 0.0});
+    sc.road_graph = RoadGraph({lane});
+    scenes.push_back(std::move(sc));
+  }
+  WindowDataset train(scenes, w, 10, 60, 5), val(scenes, w, 10, 10);
+  TrainConfig c;
+  c.model.variant = Variant::kMap;
+  c.model.local = true;
+  c.window = w;
+  c.augment.force_probability = 1.0, c.augment.brake_probability = 0.5;
+  c.moving_weight = 3.0, c.collision_weight = 5.0, c.select_on_moving = true;
+  c.epochs = 2, c.batch_size = 4, c.steps_per_epoch = 3, c.warmup_steps = 1, c.seed = 9;
+  c.out = out;
+  const TrainResult r = train_imap(c, train, val, nullptr);
+  ASSERT_EQ(r.epochs.size(), 2u);
+  for (const auto& e : r.epochs) {
+    EXPECT_TRUE(std::isfinite(e.train_loss));
+    EXPECT_GT(e.val.map_uniform_entropy, 0.0);  // logged per epoch
+    EXPECT_LE(e.val.map_entropy, e.val.map_uniform_entropy + 1e-9);
+  }
+  // The kept epoch is the one with the lowest moving-vehicle FDE.
+  const int best = r.epochs[0].val.fde_moving_m <= r.epochs[1].val.fde_moving_m ? 1 : 2;
+  EXPECT_EQ(r.best_epoch, best);
+  fs::remove_all(out.parent_path());
 }
 
 }  // namespace

@@ -32,9 +32,9 @@ SamppNet make_net(SamppVariant v, std::uint64_t seed = 3) {
 }
 
 // A random but plausible scene: agents on a 60 m square with unit headings, every sample valid.
-imap::SceneTensors random_scene(long b, long a, std::uint64_t seed = 7) {
+learning::SceneTensors random_scene(long b, long a, std::uint64_t seed = 7) {
   auto g = at::detail::createCPUGenerator(seed);
-  imap::SceneTensors s;
+  learning::SceneTensors s;
   auto xy = torch::rand({b, a, kT, 2}, g) * 60.0 - 30.0;
   auto yaw = torch::rand({b, a, kT, 1}, g) * 6.28;
   auto v = torch::rand({b, a, kT, 1}, g) * 15.0;
@@ -42,13 +42,13 @@ imap::SceneTensors random_scene(long b, long a, std::uint64_t seed = 7) {
   s.valid = torch::ones({b, a, kT});
   s.attr = torch::zeros({b, a, 6});
   s.attr.select(-1, 0).fill_(4.5), s.attr.select(-1, 1).fill_(2.0), s.attr.select(-1, 2).fill_(1.0);
-  s.map_points = torch::zeros({b, 1, 1, imap::kMapPointDim});
+  s.map_points = torch::zeros({b, 1, 1, learning::kMapPointDim});
   s.map_mask = torch::zeros({b, 1, 1});
   return s;
 }
 
-imap::SceneTensors select_agents(const imap::SceneTensors& s, const torch::Tensor& idx) {
-  imap::SceneTensors o = s;
+learning::SceneTensors select_agents(const learning::SceneTensors& s, const torch::Tensor& idx) {
+  learning::SceneTensors o = s;
   o.states = s.states.index_select(1, idx), o.valid = s.valid.index_select(1, idx);
   o.attr = s.attr.index_select(1, idx);
   return o;
@@ -135,7 +135,7 @@ TEST(SamppModelFile, RoundTripGivesIdenticalOutputs) {
   const auto scene = random_scene(2, 5);
   for (auto v : {SamppVariant::kPlain, SamppVariant::kPlan}) {
     auto net = make_net(v, 11);
-    imap::WindowConfig w;
+    learning::WindowConfig w;
     w.max_agents = 5;
     const fs::path path = dir / (std::string(to_string(v)) + ".pt");
     save_sampp(path, net, w, R"({"note":"hello"})");
@@ -169,7 +169,7 @@ TEST(SamppModelFile, ErrorsNameTheFile) {
   ic.variant = imap::Variant::kNoInteract;
   imap::ImapNet imap_net(ic);
   const fs::path imap_path = dir / "imap_model.pt";
-  imap::save_model(imap_path, imap_net, imap::WindowConfig{});
+  imap::save_model(imap_path, imap_net, learning::WindowConfig{});
   EXPECT_FALSE(is_sampp_model_file(imap_path));
   msg = testing::error_of([&] { load_sampp(imap_path); });
   EXPECT_HAS(msg, "imap_model.pt");
@@ -181,7 +181,7 @@ TEST(SamppModelFile, ErrorsNameTheFile) {
   net->save(ar);
   SamppConfig wrong = net->config();
   wrong.hidden = 32;
-  ar.write("imapsim_header", c10::IValue(sampp_header_json(wrong, imap::WindowConfig{}, "{}")));
+  ar.write("imapsim_header", c10::IValue(sampp_header_json(wrong, learning::WindowConfig{}, "{}")));
   const fs::path mismatch = dir / "mismatch.pt";
   ar.save_to(mismatch.string());
   EXPECT_TRUE(is_sampp_model_file(mismatch));  // a peek at the tag only
@@ -191,7 +191,7 @@ TEST(SamppModelFile, ErrorsNameTheFile) {
 
   // A header field of the wrong type is named.
   SamppConfig cfg;
-  imap::WindowConfig wc;
+  learning::WindowConfig wc;
   msg = testing::error_of([&] {
     parse_sampp_header(R"({"format":"imapsim-sampp-v1","variant":"sampp","embed":8.5})", "hdr.pt", &cfg, &wc, nullptr);
   });

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "agents/imap/scenario_dir.h"
+#include "env/io/scenario_dir.h"
 #include "agents/sampp/sampp.h"
 #include "tests/support/expect_error.h"
 #include "tests/support/test_data.h"
@@ -14,8 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-imap::WindowConfig small_window() {
-  imap::WindowConfig w;
+learning::WindowConfig small_window() {
+  learning::WindowConfig w;
   w.max_agents = 6;
   w.max_polylines = 2;  // SAMPP reads no map
   w.points_per_segment = 4;
@@ -24,15 +24,15 @@ imap::WindowConfig small_window() {
 
 // Three real training scenes (windows every 10 steps) and two for validation.
 struct Data {
-  imap::WindowDataset train, val;
+  learning::WindowDataset train, val;
 };
 const Data& real_data() {
   static const Data d = [] {
     const auto dir = testing::shared_data_dir() / "womd" / "train";
-    auto scenes = imap::load_scenario_dir(dir, 5);
+    auto scenes = load_scenario_dir(dir, 5);
     std::vector<Scenario> train(scenes.begin(), scenes.begin() + 3), val(scenes.begin() + 3, scenes.end());
-    return Data{imap::WindowDataset(std::move(train), small_window(), 10, 60, 10),
-                imap::WindowDataset(std::move(val), small_window(), 10, 60, 25)};
+    return Data{learning::WindowDataset(std::move(train), small_window(), 10, 60, 10),
+                learning::WindowDataset(std::move(val), small_window(), 10, 60, 25)};
   }();
   return d;
 }
@@ -71,15 +71,15 @@ TEST(SamppTrainer, LossFallsOnRealScenes) {
     c.train.steps_per_epoch = 4;
     c.train.warmup_steps = 2;
     c.train.lr = 5e-3;
-    c.train.augment = imap::AugmentConfig{};  // a clean signal for the check
+    c.train.augment = learning::AugmentConfig{};  // a clean signal for the check
     const auto r = train_sampp(c, data.train, data.val, nullptr);
     ASSERT_EQ(r.epochs.size(), 5u);
     EXPECT_LT(r.epochs.back().train_loss, 0.8 * r.epochs.front().train_loss) << to_string(v);
     EXPECT_LT(r.epochs.back().val.loss, r.epochs.front().val.loss) << to_string(v);
     EXPECT_GT(r.epochs.back().val.agents, 0);
     EXPECT_TRUE(fs::exists(c.train.out));
-    EXPECT_TRUE(fs::exists(imap::checkpoint_path(c.train.out)));
-    EXPECT_TRUE(fs::exists(imap::csv_path(c.train.out)));
+    EXPECT_TRUE(fs::exists(learning::checkpoint_path(c.train.out)));
+    EXPECT_TRUE(fs::exists(learning::csv_path(c.train.out)));
     auto loaded = load_sampp(c.train.out);  // the best epoch's model, with its record
     EXPECT_EQ(loaded.config.variant, v);
     EXPECT_HAS(loaded.record_json, "\"val_fde_m\"");
@@ -132,7 +132,7 @@ TEST(SamppTrainer, ResumedRunEqualsUninterruptedRun) {
   ASSERT_EQ(first.epochs.size(), 1u);
   auto rest = part;
   rest.train.stop_after_epoch = 0;
-  rest.train.resume = imap::checkpoint_path(rest.train.out);
+  rest.train.resume = learning::checkpoint_path(rest.train.out);
   auto second = train_sampp(rest, data.train, data.val, nullptr);
   ASSERT_EQ(second.epochs.size(), 2u);
   EXPECT_TRUE(same_params(whole.net, second.net));

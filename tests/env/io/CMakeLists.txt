@@ -1,7 +1,7 @@
-# Tests of env/io (the WOMD JSON loader). The womd_tfrecord/, lyft_zarr/ and commonroad/ sub-folders are
-# added by tests/CMakeLists.txt itself.
+# Tests of env/io (the WOMD JSON loader, the scene folders of training and evaluation). The
+# womd_tfrecord/, lyft_zarr/ and commonroad/ sub-folders are added by tests/CMakeLists.txt itself.
 imapsim_test(env_io_test
-  SOURCES scenario_loader_test.cc scenario_summary_test.cc json_loader_mutation_test.cc
+  SOURCES scenario_loader_test.cc scenario_dir_test.cc scenario_summary_test.cc json_loader_mutation_test.cc
   DEPS imapsim_io nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
 # Real data: all 234 WOMD scenes of shared/data.

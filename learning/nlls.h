@@ -7,7 +7,7 @@
 
 #include "env/dynamics.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 struct NllsConfig {
   int iterations = 25;            // L-BFGS iterations
@@ -21,4 +21,4 @@ struct NllsConfig {
 std::vector<AgentState> nlls_rejoin(const AgentState& start, std::span<const AgentState> target,
                                     const DynamicsConfig& dynamics, const NllsConfig& config = {});
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,5 +1,5 @@
 #pragma once
-// The file layout every imapsim model file shares (IMAP: model_io.cc, SAMPP: agents/sampp/sampp.cc):
+// The file layout every imapsim model file shares (IMAP: agents/imap/model_io.cc, SAMPP: agents/sampp/sampp.cc):
 // one LibTorch archive (torch::serialize) holding the module's parameters and buffers plus a
 // JSON header string under the key kModelHeaderKey. The header carries a format tag
 // ("imapsim-imap-v1", "imapsim-sampp-v1"), the model's sizes and normalisation, the window
@@ -15,9 +15,9 @@
 #include <nlohmann/json_fwd.hpp>
 #include <torch/torch.h>
 
-#include "agents/imap/dataset.h"
+#include "learning/dataset.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 inline constexpr const char* kModelHeaderKey = "imapsim_header";
 
@@ -80,4 +80,4 @@ class ModelHeaderReader {
   std::string where_;
 };
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

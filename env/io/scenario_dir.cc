@@ -1,9 +1,9 @@
-#include "agents/imap/scenario_dir.h"
+#include "env/io/scenario_dir.h"
 
 #include "env/core/error.h"
 #include "env/io/scenario_loader.h"
 
-namespace imapsim::imap {
+namespace imapsim {
 
 namespace fs = std::filesystem;
 
@@ -16,4 +16,4 @@ std::vector<Scenario> load_scenario_dir(const fs::path& dir, int max_files) {
   return load_scenarios(dir.string(), options);
 }
 
-}  // namespace imapsim::imap
+}  // namespace imapsim

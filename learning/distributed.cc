@@ -1,4 +1,4 @@
-#include "agents/imap/distributed.h"
+#include "learning/distributed.h"
 
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
@@ -9,7 +9,7 @@
 
 #include "env/core/error.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 namespace {
 
@@ -159,4 +159,4 @@ std::vector<std::string> ProcessGroup::gather_at_root(const std::string& key, co
   return out;
 }
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

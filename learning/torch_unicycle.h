@@ -5,7 +5,7 @@
 
 #include "env/dynamics.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 // State layout of the last dimension (matches imapsim::AgentState).
 enum StateIndex : int { kX = 0, kY = 1, kCos = 2, kSin = 3, kSpeed = 4 };
@@ -23,4 +23,4 @@ torch::Tensor unicycle_step(const torch::Tensor& states, const torch::Tensor& ac
 torch::Tensor to_tensor(const std::vector<AgentState>& states, torch::Dtype dtype = torch::kFloat64);
 std::vector<AgentState> to_states(const torch::Tensor& states);
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,12 +1,12 @@
 #pragma once
-// Tiny in-memory scenes for the IMAP tests (no loader needed): agents driving along straight
+// Tiny in-memory scenes for the learning and IMAP tests (no loader needed): agents driving along straight
 // or gently curving paths with consistent logged velocities, and a few lane polylines.
 #include <cmath>
 #include <vector>
 
 #include "env/scenario.h"
 
-namespace imapsim::imap::testing {
+namespace imapsim::testing {
 
 // Agent i starts at (x0, y0) with heading h0 and speed v, turning at yaw rate r, accelerating a.
 struct TinyAgent {
@@ -72,4 +72,4 @@ inline std::vector<Scenario> tiny_scenes(int n) {
   return out;
 }
 
-}  // namespace imapsim::imap::testing
+}  // namespace imapsim::testing

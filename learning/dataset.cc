@@ -1,15 +1,15 @@
-#include "agents/imap/dataset.h"
+#include "learning/dataset.h"
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
-#include "agents/imap/imap_model.h"
-#include "agents/imap/nlls.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/scene_tensors.h"
+#include "learning/nlls.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 WindowDataset::WindowDataset(std::vector<Scenario> scenes, const WindowConfig& cfg, int t0_min,
                              int t0_max, int t0_stride)
@@ -244,4 +244,4 @@ SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt1
   return out;
 }
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,8 +1,8 @@
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 
 #include "env/core/error.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 torch::Tensor unicycle_step(const torch::Tensor& s, const torch::Tensor& a, const DynamicsConfig& c) {
   IMAPSIM_CHECK(s.size(-1) == kStateDim && a.size(-1) == kActionDim, "unicycle_step shapes ",
@@ -42,4 +42,4 @@ std::vector<AgentState> to_states(const torch::Tensor& t) {
   return out;
 }
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

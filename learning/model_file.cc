@@ -1,4 +1,4 @@
-#include "agents/imap/model_file.h"
+#include "learning/model_file.h"
 
 #include <type_traits>
 #include <utility>
@@ -8,7 +8,7 @@
 
 #include "env/core/error.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -145,4 +145,4 @@ std::string ModelHeaderReader::record() const {
   return (*doc_).is_object() && (*doc_).contains("record") ? (*doc_).at("record").dump() : "{}";
 }
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

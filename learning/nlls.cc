@@ -1,11 +1,11 @@
-#include "agents/imap/nlls.h"
+#include "learning/nlls.h"
 
 #include <torch/torch.h>
 
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 std::vector<AgentState> nlls_rejoin(const AgentState& start, std::span<const AgentState> target,
                                     const DynamicsConfig& dyn, const NllsConfig& cfg) {
@@ -52,4 +52,4 @@ std::vector<AgentState> nlls_rejoin(const AgentState& start, std::span<const Age
   return out;
 }
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,8 +1,8 @@
 #pragma once
-// Featurisation of one IMAP policy window, shared by training (WindowDataset) and the
+// Featurisation of one policy window, shared by training (WindowDataset) and the
 // closed-loop controller (ImapController), so that in simulation the policy sees its inputs
 // built by exactly the code it was trained on. The layouts are those of SceneTensors
-// (rollout.h, dataset.h):
+// (scene_tensors.h, dataset.h):
 //   agent state [x_m, y_m, cos, sin, speed_mps] in the window frame; speed = |logged velocity|
 //   attributes  [length_m, width_m, type one-hot]
 //   map point   [x_m, y_m, ux, uy, light one-hot (stop, caution, go, unknown), road type one-hot]
@@ -19,7 +19,7 @@
 #include "env/scenario.h"
 #include "env/world_view.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 // A piece of at most points_per_segment points of one polyline (consecutive pieces share one
 // point, so no piece of the line is lost), with the unit direction to the next polyline point
@@ -92,4 +92,4 @@ void put_map(const Scenario& sc, std::span<const MapSegment> segments, std::span
 // Index of the light class of a signal state in the map point features, or -1.
 int light_class(SignalState state);
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,10 +1,10 @@
-#include "agents/imap/nlls.h"
+#include "learning/nlls.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 namespace {
 
 TEST(Nlls, RejoinsAStraightLogFromALateralOffset) {
@@ -29,4 +29,4 @@ TEST(Nlls, RejoinsAStraightLogFromALateralOffset) {
 }
 
 }  // namespace
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,19 +1,17 @@
 // Reaction training (issue 11): teacher-forced agents and the braking-leader curriculum drawn by
-// the dataset, the overlap penalty, the moving-agent weighting, per-agent map segments, and a
-// local-architecture training run through the shared loop.
+// the dataset, the overlap penalty, the moving-agent weighting and per-agent map segments. The
+// local-architecture training run is the IMAP trainer's (tests/agents/imap/trainer_test.cc).
 #include <gtest/gtest.h>
 
-#include <utility>
+#include "learning/dataset.h"
+#include "learning/featurize.h"
+#include "learning/losses.h"
+#include "learning/torch_unicycle.h"
+#include "tests/support/tiny_scenes.h"
 
-#include "agents/imap/dataset.h"
-#include "agents/imap/torch_unicycle.h"
-#include "agents/imap/trainer.h"
-#include "tiny_scenes.h"
-
-namespace imapsim::imap {
+namespace imapsim::learning {
 namespace {
 
-namespace fs = std::filesystem;
 using testing::TinyAgent;
 using testing::tiny_scene;
 
@@ -173,41 +171,5 @@ TEST(ReactionTraining, MapSegmentsNearEveryAgent) {
   EXPECT_EQ(agents[0], centre[0]);  // the centre agent's nearest comes first
 }
 
-TEST(ReactionTraining, LocalRecipeTrainsAndLogsMapAttention) {
-  const fs::path out = fs::temp_directory_path() / "imapsim_reaction_training" / "m.pt";
-  fs::remove_all(out.parent_path());
-  WindowConfig w = window();
-  w.map_selection = MapSelection::kAgents;
-  std::vector<Scenario> scenes;
-  for (double off : {0.0, 100.0, 200.0}) {
-    Scenario sc = tiny_scene({{0, 0, 0, 12}, {15, 0, 0, 10}, {5, 3.5, 0, 8}}, 91, off);
-    Polyline lane;
-    lane.type = RoadType::kLane;
-    for (int k = 0; k <= 400; ++k) lane.points_m.push_back({off - 10.0 + k * 0.5, 0.0});
-    sc.road_graph = RoadGraph({lane});
-    scenes.push_back(std::move(sc));
-  }
-  WindowDataset train(scenes, w, 10, 60, 5), val(scenes, w, 10, 10);
-  TrainConfig c;
-  c.model.variant = Variant::kMap;
-  c.model.local = true;
-  c.window = w;
-  c.augment.force_probability = 1.0, c.augment.brake_probability = 0.5;
-  c.moving_weight = 3.0, c.collision_weight = 5.0, c.select_on_moving = true;
-  c.epochs = 2, c.batch_size = 4, c.steps_per_epoch = 3, c.warmup_steps = 1, c.seed = 9;
-  c.out = out;
-  const TrainResult r = train_imap(c, train, val, nullptr);
-  ASSERT_EQ(r.epochs.size(), 2u);
-  for (const auto& e : r.epochs) {
-    EXPECT_TRUE(std::isfinite(e.train_loss));
-    EXPECT_GT(e.val.map_uniform_entropy, 0.0);  // logged per epoch
-    EXPECT_LE(e.val.map_entropy, e.val.map_uniform_entropy + 1e-9);
-  }
-  // The kept epoch is the one with the lowest moving-vehicle FDE.
-  const int best = r.epochs[0].val.fde_moving_m <= r.epochs[1].val.fde_moving_m ? 1 : 2;
-  EXPECT_EQ(r.best_epoch, best);
-  fs::remove_all(out.parent_path());
-}
-
 }  // namespace
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,10 +1,10 @@
-#include "agents/imap/torch_unicycle.h"
+#include "learning/torch_unicycle.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 namespace {
 
 // Same actions, 50 steps: the torch unicycle reproduces env/dynamics step_unicycle.
@@ -60,4 +60,4 @@ TEST(TorchUnicycle, BatchedOverLeadingDimensions) {
 }
 
 }  // namespace
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -10,7 +10,7 @@
 
 #include <torch/torch.h>
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 struct DistributedConfig {
   int world_size = 1;
@@ -54,4 +54,4 @@ class ProcessGroup {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -1,13 +1,13 @@
-#include "agents/imap/dataset.h"
+#include "learning/dataset.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "agents/imap/torch_unicycle.h"
-#include "tiny_scenes.h"
+#include "learning/torch_unicycle.h"
+#include "tests/support/tiny_scenes.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 namespace {
 
 using testing::TinyAgent;
@@ -143,4 +143,4 @@ TEST(WindowDataset, NllsPerturbationGivesFeasibleRejoiningTargets) {
 }
 
 }  // namespace
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

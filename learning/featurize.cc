@@ -1,14 +1,14 @@
-#include "agents/imap/featurize.h"
+#include "learning/featurize.h"
 
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
-#include "agents/imap/imap_model.h"
-#include "agents/imap/torch_unicycle.h"
+#include "learning/scene_tensors.h"
+#include "learning/torch_unicycle.h"
 #include "env/core/error.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 int light_class(SignalState s) {
   switch (s) {
@@ -212,4 +212,4 @@ void put_map(const Scenario& sc, std::span<const MapSegment> segments, std::span
   }
 }
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning

@@ -5,7 +5,7 @@
 // agents (the centre first, then the nearest others valid at t0 within agent_radius_m) and up to
 // max_polylines map segments of points_per_segment points nearest to the centre.
 //
-// Tensor layouts (see SceneTensors in rollout.h; T = history_steps + 1 + horizon):
+// Tensor layouts (see SceneTensors in scene_tensors.h; T = history_steps + 1 + horizon):
 //   states [B, A, T, 5] = [x_m, y_m, cos, sin, speed_mps], speed = |logged velocity|
 //   valid  [B, A, T]; attr [B, A, 6] = [length_m, width_m, type one-hot]
 //   map_points [B, L, P, 15] = [x_m, y_m, ux, uy, light one-hot (stop, caution, go, unknown),
@@ -17,11 +17,11 @@
 #include <span>
 #include <vector>
 
-#include "agents/imap/featurize.h"
-#include "agents/imap/rollout.h"
+#include "learning/featurize.h"
+#include "learning/scene_tensors.h"
 #include "env/scenario.h"
 
-namespace imapsim::imap {
+namespace imapsim::learning {
 
 struct WindowConfig {
   int history_steps = 10;   // 1 s before t0 (11 steps with t0)
@@ -104,4 +104,4 @@ class WindowDataset {
   std::vector<WindowRef> windows_;
 };
 
-}  // namespace imapsim::imap
+}  // namespace imapsim::learning
