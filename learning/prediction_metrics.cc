@@ -15,10 +15,8 @@ void PredictionMetrics::add(const SceneTensors& batch, const torch::Tensor& pred
   auto dist = (pred_xy - target.narrow(-1, 0, 2)).norm(2, -1);  // [B, A, H]
   // Constant speed and heading from t0 (the unicycle with zero action).
   auto s0 = batch.states.select(2, w.history_steps);
-  auto k = torch::arange(1, w.horizon + 1, torch::kFloat32).view({1, 1, -1}) * dt_s_;
-  auto cvx = s0.select(-1, kX).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kCos)).unsqueeze(-1);
-  auto cvy = s0.select(-1, kY).unsqueeze(-1) + k * (s0.select(-1, kSpeed) * s0.select(-1, kSin)).unsqueeze(-1);
-  auto cvd = torch::stack({cvx - target.select(-1, kX), cvy - target.select(-1, kY)}, -1).norm(2, -1);
+  auto cv = constant_velocity_rollout(s0, w.horizon, dt_s_);  // [B, A, H, 5]
+  auto cvd = (cv.narrow(-1, kX, 2) - target.narrow(-1, kX, 2)).norm(2, -1);
   auto nvalid = v.sum(-1);
   auto ade_agent = (dist * v).sum(-1) / nvalid.clamp_min(1.0);
   auto sel = v.select(-1, w.horizon - 1) > 0.5;  // valid at the last step

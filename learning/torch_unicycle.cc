@@ -42,4 +42,18 @@ std::vector<AgentState> to_states(const torch::Tensor& t) {
   return out;
 }
 
+torch::Tensor constant_velocity_rollout(const torch::Tensor& s0, int horizon, double dt_s) {
+  IMAPSIM_CHECK(s0.dim() >= 1 && s0.size(-1) == kStateDim, "constant_velocity_rollout: states must be [..., 5], got ",
+                s0.sizes());
+  IMAPSIM_CHECK(horizon >= 1, "constant_velocity_rollout: horizon ", horizon);
+  const auto t = torch::arange(1, horizon + 1, s0.options()) * dt_s;  // [H], seconds
+  const auto travelled = s0.select(-1, kSpeed).unsqueeze(-1) * t;     // [..., H]
+  std::vector<std::int64_t> shape(s0.sizes().begin(), s0.sizes().end());
+  shape.insert(shape.end() - 1, horizon);  // [..., H, 5]
+  auto out = s0.unsqueeze(-2).expand(shape).clone();
+  out.select(-1, kX).add_(travelled * s0.select(-1, kCos).unsqueeze(-1));
+  out.select(-1, kY).add_(travelled * s0.select(-1, kSin).unsqueeze(-1));
+  return out;
+}
+
 }  // namespace imapsim::learning

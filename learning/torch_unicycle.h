@@ -19,6 +19,12 @@ inline constexpr int kActionDim = 2;
 torch::Tensor unicycle_step(const torch::Tensor& states, const torch::Tensor& actions,
                             const DynamicsConfig& config);
 
+// The constant-velocity prediction (the unicycle with zero action, in closed form), the one every
+// constant-velocity baseline and metric uses: from states s0 [..., 5], the states after
+// k = 1..horizon steps of dt_s, [..., horizon, 5]: x + k dt v cos, y + k dt v sin, heading and
+// speed held.
+torch::Tensor constant_velocity_rollout(const torch::Tensor& s0, int horizon, double dt_s);
+
 // Conversions for tests and controllers: one AgentState per row of a [N, 5] tensor.
 torch::Tensor to_tensor(const std::vector<AgentState>& states, torch::Dtype dtype = torch::kFloat64);
 std::vector<AgentState> to_states(const torch::Tensor& states);

@@ -1,6 +1,7 @@
 #include "planners/constant_velocity_predictor.h"
 
 #include "env/core/error.h"
+#include "learning/torch_unicycle.h"
 
 namespace imapsim::planners {
 
@@ -10,12 +11,7 @@ void ConstantVelocityPredictor::prepare(const PlanningScene& ps, int horizon) {
   IMAPSIM_CHECK(horizon >= 1, "horizon ", horizon);
   const auto s0 = ps.scene.states[0].select(1, ps.current);  // [A, 5]
   const auto valid = ps.scene.valid[0].select(1, ps.current);  // [A]
-  const auto k = torch::arange(1, horizon + 1, s0.options()).unsqueeze(0);  // [1, H]
-  const auto dist = dt_s_ * s0.select(-1, 4).unsqueeze(-1) * k;             // [A, H]
-  auto st = s0.unsqueeze(1).expand({s0.size(0), horizon, 5}).clone();
-  st.select(-1, 0).add_(dist * s0.select(-1, 2).unsqueeze(-1));
-  st.select(-1, 1).add_(dist * s0.select(-1, 3).unsqueeze(-1));
-  prediction_.states = st.unsqueeze(0);
+  prediction_.states = learning::constant_velocity_rollout(s0, horizon, dt_s_).unsqueeze(0);  // [1, A, H, 5]
   prediction_.mask = valid.unsqueeze(-1).expand({s0.size(0), horizon}).clone().unsqueeze(0);
   prediction_.mask[0][ps.ego_index].zero_();
 }

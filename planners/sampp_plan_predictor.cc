@@ -1,5 +1,7 @@
 #include "planners/sampp_plan_predictor.h"
 
+#include "learning/torch_unicycle.h"
+
 #include "agents/sampp/sampp.h"
 #include "env/core/error.h"
 
@@ -58,12 +60,8 @@ Prediction SamppPlanPredictor::predict(const torch::Tensor& ego_states) {
   auto unit = torch::where(speed > 0.1, d / (speed * dt_s_).clamp_min(1e-6), heading0.expand_as(d));
   auto states = torch::cat({pos, unit, speed}, -1);                               // [M, A, h, 5]
   if (horizon_ > model_h) {  // constant velocity past the model's horizon
-    const auto last = states.select(2, model_h - 1);                               // [M, A, 5]
-    auto k = torch::arange(1, horizon_ - model_h + 1, states.options()).view({1, 1, -1, 1});
-    auto step = (last.narrow(-1, 2, 2) * last.narrow(-1, 4, 1) * dt_s_).unsqueeze(2);  // [M, A, 1, 2]
-    auto ext = last.unsqueeze(2).expand({m, a, horizon_ - model_h, 5}).clone();
-    ext.narrow(-1, 0, 2).add_(step * k);
-    states = torch::cat({states, ext}, 2);
+    const auto last = states.select(2, model_h - 1);  // [M, A, 5]
+    states = torch::cat({states, learning::constant_velocity_rollout(last, horizon_ - model_h, dt_s_)}, 2);
   } else {
     states = states.narrow(2, 0, horizon_);
   }

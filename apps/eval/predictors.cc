@@ -14,10 +14,7 @@ class ConstantVelocity final : public Predictor {
  public:
   explicit ConstantVelocity(double dt) : dt_(dt) {}
   torch::Tensor predict(const learning::SceneTensors& scene, int current, int horizon) override {
-    auto s = scene.states.select(2, current);                       // [B, A, 5]
-    auto vel = s.narrow(-1, learning::kCos, 2) * s.narrow(-1, learning::kSpeed, 1);  // [B, A, 2]
-    auto k = torch::arange(1, horizon + 1, s.options()).view({1, 1, horizon, 1}) * dt_;
-    return s.narrow(-1, learning::kX, 2).unsqueeze(2) + vel.unsqueeze(2) * k;
+    return learning::constant_velocity_rollout(scene.states.select(2, current), horizon, dt_).narrow(-1, learning::kX, 2);
   }
 
  private:

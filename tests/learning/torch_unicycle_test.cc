@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "env/core/error.h"
+
 namespace imapsim::learning {
 namespace {
 
@@ -57,6 +59,31 @@ TEST(TorchUnicycle, BatchedOverLeadingDimensions) {
   ASSERT_EQ(n.sizes(), s.sizes());
   auto flat = unicycle_step(s.reshape({12, 5}), a.reshape({12, 2}), cfg);
   EXPECT_TRUE(torch::equal(flat.reshape({4, 3, 5}), n));
+}
+
+// The one constant-velocity prediction: the zero-action unicycle stepped H times, in closed
+// form, for any leading dimensions; and a hand-checked case.
+TEST(TorchUnicycle, ConstantVelocityRolloutIsTheZeroActionUnicycle) {
+  DynamicsConfig cfg;
+  const std::vector<AgentState> agents = {AgentState::from_pose({1.0, 2.0}, 0.3, 8.0),
+                                          AgentState::from_pose({-30.0, 5.0}, -2.5, 0.5),
+                                          AgentState::from_pose({10.0, -4.0}, 3.0, 15.0),
+                                          AgentState::from_pose({0.0, 0.0}, 1.2, 0.0)};
+  const auto s0 = to_tensor(agents).view({2, 2, 5});  // leading dimensions [B, A]
+  const int horizon = 30;
+  const auto cv = constant_velocity_rollout(s0, horizon, cfg.dt_s);
+  ASSERT_EQ(cv.sizes(), (torch::IntArrayRef{2, 2, horizon, 5}));
+  auto stepped = s0.clone();
+  const auto zero = torch::zeros({2, 2, 2}, torch::kFloat64);
+  for (int k = 0; k < horizon; ++k) {
+    stepped = unicycle_step(stepped, zero, cfg);
+    EXPECT_LT((cv.select(2, k) - stepped).abs().max().item<double>(), 1e-9) << "step " << k + 1;
+  }
+  // 8 m/s at heading 0.3 rad for 3 s: 24 m along the heading.
+  EXPECT_NEAR(cv[0][0][horizon - 1][kX].item<double>(), 1.0 + 24.0 * std::cos(0.3), 1e-9);
+  EXPECT_NEAR(cv[0][0][horizon - 1][kY].item<double>(), 2.0 + 24.0 * std::sin(0.3), 1e-9);
+  EXPECT_THROW(constant_velocity_rollout(torch::zeros({3, 4}), 5, 0.1), ContractError);
+  EXPECT_THROW(constant_velocity_rollout(s0, 0, 0.1), ContractError);
 }
 
 }  // namespace
