@@ -102,6 +102,11 @@ inline bool weighted_map_values(const float* weights, const float* values, const
 }
 
 // Bump allocation from a thread's scratch vector (sized once per block).
+// Why the fast step's scratch is thread_local (unlike env/, which passes a StepWorkspace): the
+// step runs inside at::parallel_for on LibTorch's worker threads, and one network may be stepped
+// by several episodes at once (`eval planning --jobs`), so a scratch owned by the network would
+// need a lock and one owned by the caller cannot reach the workers. The buffers hold nothing
+// between calls (every value is written before it is read), so results never depend on them.
 class Scratch {
  public:
   Scratch(std::vector<float>& storage, std::size_t need) {
