@@ -12,6 +12,11 @@ add_executable(imapsim main.cc cmd_run.cc cmd_validate.cc cmd_render.cc cmd_trai
   cmd_eval_closed_loop.cc cmd_eval_planning.cc cmd_eval_sim_agents.cc cmd_bench.cc)
 target_include_directories(imapsim PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(imapsim PRIVATE imapsim_app_support imapsim_env_core CLI11::CLI11)
+# Sanitizer builds: LeakSanitizer must not fail the program over OSMesa's own per-context records
+# (render/lsan_suppressions.cc says what they are); the tests that render link the same hook.
+if(IMAPSIM_SANITIZE)
+  target_sources(imapsim PRIVATE ${PROJECT_SOURCE_DIR}/render/lsan_suppressions.cc)
+endif()
 # imapsim render: the OSMesa renderer and the scene loader.
 target_link_libraries(imapsim PRIVATE imapsim_render imapsim_io)
 # train / eval / bench: the IMAP and SAMPP trainers (LibTorch), the evaluations, the ego planners

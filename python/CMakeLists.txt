@@ -45,6 +45,12 @@ if(IMAPSIM_BUILD_TESTS)
     add_test(NAME python.${test_name}
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(python.${test_name} PROPERTIES ENVIRONMENT "${IMAPSIM_PY_TEST_ENV}")
+    set(test_env "${IMAPSIM_PY_TEST_ENV}")
+    if(IMAPSIM_SANITIZE AND test_name STREQUAL "test_memory")
+      # AddressSanitizer keeps freed blocks in a quarantine (up to 256 MB) to catch use after
+      # free, which an RSS check reads as growth; without it the test measures our memory again.
+      list(TRANSFORM test_env REPLACE "^ASAN_OPTIONS=.*" "ASAN_OPTIONS=detect_leaks=0:quarantine_size_mb=0")
+    endif()
+    set_tests_properties(python.${test_name} PROPERTIES ENVIRONMENT "${test_env}")
   endforeach()
 endif()

@@ -11,7 +11,7 @@ imapsim_test(commonroad_io_test
 
 # Downstream: Env log replay and a rendered frame.
 imapsim_test(commonroad_scene_test
-  SOURCES commonroad_scene_test.cc ${PROJECT_SOURCE_DIR}/tests/render/lsan_suppressions.cc
+  SOURCES commonroad_scene_test.cc ${PROJECT_SOURCE_DIR}/render/lsan_suppressions.cc
   DEPS imapsim_env imapsim_render)
 
 if(IMAPSIM_FUZZ)
