@@ -156,18 +156,12 @@ void expect_road_rows_match(const std::vector<float>& obs, const std::vector<Ref
   }
   ASSERT_EQ(got.size(), want.size()) << where;
   if (want.empty()) return;
+  std::sort(got.begin(), got.end());
   const float last = want.back().d2;
-  std::vector<std::array<float, kRoadFeatures>> inner_want, inner_got;
   for (const auto& r : want)
-    if (r.d2 < last) inner_want.push_back(r.row);
-  std::sort(inner_want.begin(), inner_want.end());
-  // The builder's rows carry no distance; a row's own x, y give it back (to float rounding, far
-  // below the spacing of WOMD points, so the rows at the tie distance are told apart by value).
-  std::vector<std::array<float, kRoadFeatures>> sorted_got = got;
-  std::sort(sorted_got.begin(), sorted_got.end());
-  for (const auto& row : inner_want)
-    EXPECT_TRUE(std::binary_search(sorted_got.begin(), sorted_got.end(), row))
-        << where << ": the row at (" << row[0] << ", " << row[1] << ") is missing";
+    if (r.d2 < last)
+      EXPECT_TRUE(std::binary_search(got.begin(), got.end(), r.row))
+          << where << ": the row at (" << r.row[0] << ", " << r.row[1] << ") is missing";
 }
 
 // The builder bounds each query by the agent's last one (kept in the scratch); whatever the

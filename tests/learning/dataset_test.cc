@@ -13,13 +13,7 @@ namespace {
 using testing::TinyAgent;
 using testing::tiny_scene;
 
-WindowConfig small_window() {
-  WindowConfig w;
-  w.max_agents = 4;
-  w.max_polylines = 8;
-  w.points_per_segment = 5;
-  return w;
-}
+WindowConfig small_window() { return testing::tiny_window(8); }
 
 TEST(WindowDataset, ListsStartStepsAndSkipsScenesWithoutFuture) {
   std::vector<Scenario> scenes = {tiny_scene({{0, 0, 0, 5}}), tiny_scene({{0, 0, 0, 5}}, 11)};

@@ -15,14 +15,7 @@ namespace {
 using testing::TinyAgent;
 using testing::tiny_scene;
 
-WindowConfig window() {
-  WindowConfig w;
-  w.max_agents = 4;
-  w.max_polylines = 8;
-  w.points_per_segment = 5;
-  w.horizon = 20;
-  return w;
-}
+WindowConfig window() { return testing::tiny_window(8, 20); }
 
 // A leader 15 m ahead of the ego in one lane, both at 12 m/s, and a parked car aside; the
 // parked car is valid only until step 20 (never forced: it lacks a full future). Window order

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "env/scenario.h"
+#include "learning/dataset.h"
 
 namespace imapsim::testing {
 
@@ -70,6 +71,16 @@ inline std::vector<Scenario> tiny_scenes(int n) {
                              91, 1000.0 * i));
   }
   return out;
+}
+
+// The small training window these tests share: 4 agents, 5 points per map segment.
+inline learning::WindowConfig tiny_window(int max_polylines, int horizon = learning::WindowConfig{}.horizon) {
+  learning::WindowConfig w;
+  w.max_agents = 4;
+  w.max_polylines = max_polylines;
+  w.points_per_segment = 5;
+  w.horizon = horizon;
+  return w;
 }
 
 }  // namespace imapsim::testing

@@ -18,14 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::tiny_scene;
 
-WindowConfig tiny_window() {
-  WindowConfig w;
-  w.max_agents = 4;
-  w.max_polylines = 6;
-  w.points_per_segment = 5;
-  w.horizon = 10;
-  return w;
-}
+WindowConfig tiny_window() { return testing::tiny_window(6, 10); }
 
 struct Data {
   WindowDataset train, val;
