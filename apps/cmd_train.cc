@@ -42,6 +42,7 @@ struct TrainOptions {
   std::string arch = "local";
   std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
   double headway_weight = 0.0, headway_time = 0.5, headway_gap = 1.0;
+  bool brake_followers = false;
   std::optional<std::string> select_on, map_selection;
   std::optional<int> t0_max;
   DistributedOptions dist;  // data parallelism
@@ -96,6 +97,8 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--force-prob", o->force_prob, "Windows with teacher-forced agents (local: 0.5, paper: 0)")
       ->check(CLI::Range(0.0, 1.0));
   sub.add_option("--brake-prob", o->brake_prob, "Forced windows whose leader brakes (local: 0.3)")->check(CLI::Range(0.0, 1.0));
+  sub.add_flag("--brake-followers", o->brake_followers,
+               "Braking leader: give the cars behind it an IDM-braked counterfactual target instead of none");
   sub.add_option("--moving-weight", o->moving_weight, "Loss weight of agents moving at t0 (local: 3)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--collision-weight", o->collision_weight, "Weight of the overlap penalty (local: 5)")
@@ -132,6 +135,7 @@ Handler register_train(CLI::App& sub) {
     c.model.local = o->arch == "local" && !is_sampp;
     c.augment.force_probability = is_sampp ? 0.0 : o->force_prob.value_or(r.force_prob);
     c.augment.brake_probability = o->brake_prob.value_or(r.brake_prob);
+    c.augment.brake_followers = o->brake_followers;
     c.moving_weight = o->moving_weight.value_or(r.moving_weight);
     c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
     c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
@@ -159,7 +163,8 @@ Handler register_train(CLI::App& sub) {
                              {"batch_size", o->batch_size}, {"lr", o->lr}, {"threads", o->threads},
                              {"augment", !o->no_augment}, {"arch", o->arch},
                              {"force_probability", c.augment.force_probability},
-                             {"brake_probability", c.augment.brake_probability}, {"moving_weight", c.moving_weight},
+                             {"brake_probability", c.augment.brake_probability},
+                             {"brake_followers", c.augment.brake_followers}, {"moving_weight", c.moving_weight},
                              {"collision_weight", c.collision_weight},
                              {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
                              {"headway_gap_m", c.headway_gap_m},

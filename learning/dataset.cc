@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "learning/scene_tensors.h"
@@ -66,10 +67,92 @@ PathPoint point_along(const std::vector<float>& xs, const std::vector<float>& ys
   return p;
 }
 
+// Does the car with t0 state `l` lead the one with state `f`: ahead of it by up to 40 m in its
+// frame, less than 2 m aside, heading within 0.5 rad? `ahead_m` gets the distance ahead.
+bool leads(const float* f, const float* l, double* ahead_m) {
+  const double dx = l[kX] - f[kX], dy = l[kY] - f[kY];
+  const double ahead = dx * f[kCos] + dy * f[kSin], aside = -dx * f[kSin] + dy * f[kCos];
+  const double cos_diff = f[kCos] * l[kCos] + f[kSin] * l[kSin];
+  *ahead_m = ahead;
+  return ahead > 0.0 && ahead < 40.0 && std::abs(aside) < 2.0 && cos_diff > std::cos(0.5);
+}
+
+// An agent's logged future t0 .. end (window frame) as a path: positions, logged headings, arc.
+struct FuturePath {
+  std::vector<double> x, y, c, s, arc;
+  // Arc length of (px, py)'s projection (past the last point, along the last segment) and the
+  // signed lateral offset there.
+  std::pair<double, double> project(double px, double py) const {
+    double best_d2 = std::numeric_limits<double>::infinity(), at = 0.0, lateral = 0.0;
+    for (std::size_t k = 1; k < x.size(); ++k) {
+      const double ux = x[k] - x[k - 1], uy = y[k] - y[k - 1], len = std::hypot(ux, uy);
+      if (len < 1e-6) continue;
+      const double along = ((px - x[k - 1]) * ux + (py - y[k - 1]) * uy) / len;
+      const double u = k + 1 == x.size() ? std::max(along, 0.0) : std::clamp(along, 0.0, len);
+      const double qx = x[k - 1] + u * ux / len, qy = y[k - 1] + u * uy / len;
+      const double d2 = (px - qx) * (px - qx) + (py - qy) * (py - qy);
+      if (d2 < best_d2)
+        best_d2 = d2, at = arc[k - 1] + u, lateral = (-(px - x[k - 1]) * uy + (py - y[k - 1]) * ux) / len;
+    }
+    return {at, lateral};
+  }
+  // Pose at arc length `at` (clamped to the path): the position interpolated, the heading the
+  // logged one interpolated (a stopped car keeps its heading; a zero-length step has none).
+  void put(double at, float* q) const {
+    std::size_t k = 1;
+    while (k + 1 < arc.size() && arc[k] < at) ++k;
+    const double len = arc[k] - arc[k - 1];
+    const double u = len > 1e-9 ? std::clamp((at - arc[k - 1]) / len, 0.0, 1.0) : 0.0;
+    const double hc = c[k - 1] + u * (c[k] - c[k - 1]), hs = s[k - 1] + u * (s[k] - s[k - 1]);
+    const double n = std::max(std::hypot(hc, hs), 1e-9);
+    q[kX] = static_cast<float>(x[k - 1] + u * (x[k] - x[k - 1]));
+    q[kY] = static_cast<float>(y[k - 1] + u * (y[k] - y[k - 1]));
+    q[kCos] = static_cast<float>(hc / n), q[kSin] = static_cast<float>(hs / n);
+  }
+};
+
+// Rewrites `follower`'s future (states t0 + 1 ..) as its logged path driven at the lower of the
+// logged speed and the IDM speed behind `leader`'s (already rewritten) future. Lengths in m.
+void drive_behind(float* follower, const float* leader, double follower_length_m, double leader_length_m, int h,
+                  int steps, const AugmentConfig& aug) {
+  auto at = [&](auto* states, int k) { return states + k * kStateDim; };
+  FuturePath path;
+  for (int k = h; k < steps; ++k) {
+    const float* q = at(follower, k);
+    if (k > h) path.arc.push_back(path.arc.back() + std::hypot(q[kX] - path.x.back(), q[kY] - path.y.back()));
+    else path.arc.push_back(0.0);
+    path.x.push_back(q[kX]), path.y.push_back(q[kY]), path.c.push_back(q[kCos]), path.s.push_back(q[kSin]);
+  }
+  const double dt = DynamicsConfig{}.dt_s, half_lengths = 0.5 * (follower_length_m + leader_length_m);
+  const double sqrt_ab = std::sqrt(aug.follower_accel_mps2 * aug.follower_decel_mps2);
+  double travelled = 0.0, v = at(follower, h)[kSpeed];
+  for (int k = h + 1; k < steps; ++k) {
+    const int i = k - h;
+    const double logged_v = (path.arc[i] - path.arc[i - 1]) / dt;
+    const float* l = at(leader, k - 1);
+    const auto [leader_at, lateral] = path.project(l[kX], l[kY]);
+    double accel = aug.follower_accel_mps2;  // no car ahead in the path: back towards the log
+    if (std::abs(lateral) < 2.5) {
+      const double gap = leader_at - travelled - half_lengths;
+      const double desired = aug.follower_min_gap_m +
+                             std::max(0.0, v * aug.follower_time_headway_s + v * (v - l[kSpeed]) / (2.0 * sqrt_ab));
+      accel = gap > 0.1 ? aug.follower_accel_mps2 * (1.0 - (desired / gap) * (desired / gap))
+                        : -aug.follower_max_decel_mps2;
+      accel = std::max(accel, -aug.follower_max_decel_mps2);
+    }
+    const double next_v = std::clamp(v + dt * accel, 0.0, logged_v);
+    travelled = std::min(travelled + 0.5 * (v + next_v) * dt, path.arc.back());
+    v = next_v;
+    float* q = at(follower, k);
+    path.put(travelled, q);
+    q[kSpeed] = static_cast<float>(v);
+  }
+}
+
 }  // namespace
 
-void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* rng,
-                                 const AugmentConfig& aug, float* states, float* valid, float* forced) const {
+void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* rng, const AugmentConfig& aug,
+                                 const float* attr, float* states, float* valid, float* forced) const {
   const auto& c = config_;
   const int steps = c.steps(), h = c.history_steps;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -88,8 +171,23 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
     if (state(ai, h)[kSpeed] > 3.0f) braking_candidates.push_back(ai);
   }
   if (braking_candidates.empty() || unit(*rng) >= aug.brake_probability) return;
-  const std::size_t lead =
-      braking_candidates[std::uniform_int_distribution<std::size_t>(0, braking_candidates.size() - 1)(*rng)];
+  // Vehicles that can be given a counterfactual follower target (brake_followers).
+  std::vector<std::size_t> can_follow;
+  if (aug.brake_followers)
+    for (std::size_t ai = 0; ai < agents.size(); ++ai)
+      if (full_future(ai) && attr[ai * kAgentAttrDim + 2 + static_cast<int>(AgentType::kVehicle)] > 0.5f)
+        can_follow.push_back(ai);
+  auto followed = [&](std::size_t leader) {
+    double ahead = 0.0;
+    for (std::size_t f : can_follow)
+      if (f != leader && leads(state(f, h), state(leader, h), &ahead)) return true;
+    return false;
+  };
+  std::vector<std::size_t> with_follower;
+  for (std::size_t ai : braking_candidates)
+    if (followed(ai)) with_follower.push_back(ai);
+  const auto& pool = with_follower.empty() ? braking_candidates : with_follower;
+  const std::size_t lead = pool[std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(*rng)];
   // The leader's logged path t0 .. t0 + horizon, and the same path driven at a decelerating speed.
   std::vector<float> xs, ys;
   std::vector<double> arc{0.0};
@@ -106,13 +204,32 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
     q[kX] = p.x, q[kY] = p.y, q[kCos] = p.c, q[kSin] = p.s;
     q[kSpeed] = static_cast<float>(std::max(0.0, v0 - decel * t));
   }
+  // The followers, nearest to a rewritten car first, so a chain brakes behind its own leader.
+  std::vector<std::size_t> rewritten{lead};
+  auto is_rewritten = [&](std::size_t ai) {
+    return std::find(rewritten.begin(), rewritten.end(), ai) != rewritten.end();
+  };
+  for (;;) {
+    double nearest = std::numeric_limits<double>::infinity(), ahead = 0.0;
+    std::size_t follower = 0, leader = 0;
+    for (std::size_t f : can_follow) {
+      if (is_rewritten(f)) continue;
+      for (std::size_t l : rewritten)
+        if (leads(state(f, h), state(l, h), &ahead) && ahead < nearest) nearest = ahead, follower = f, leader = l;
+    }
+    if (!std::isfinite(nearest)) break;
+    drive_behind(state(follower, 0), state(leader, 0), attr[follower * kAgentAttrDim], attr[leader * kAgentAttrDim],
+                 h, steps, aug);
+    rewritten.push_back(follower);
+  }
   const float clear2 = static_cast<float>(aug.brake_clear_m * aug.brake_clear_m);
   for (std::size_t ai = 0; ai < agents.size(); ++ai) {
-    if (ai == lead || forced[ai] > 0.5f) continue;
-    for (int k = h + 1; k < steps; ++k) {
-      const float dx = state(ai, k)[kX] - state(lead, k)[kX], dy = state(ai, k)[kY] - state(lead, k)[kY];
-      if (dx * dx + dy * dy < clear2) valid[ai * steps + k] = 0.0f;
-    }
+    if (is_rewritten(ai) || forced[ai] > 0.5f) continue;
+    for (int k = h + 1; k < steps; ++k)
+      for (std::size_t r : rewritten) {
+        const float dx = state(ai, k)[kX] - state(r, k)[kX], dy = state(ai, k)[kY] - state(r, k)[kY];
+        if (dx * dx + dy * dy < clear2) valid[ai * steps + k] = 0.0f;
+      }
   }
 }
 
@@ -194,7 +311,7 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
     }
   }
 
-  if (forced && chance(aug.force_probability)) force_agents(agents, rng, aug, states, valid, forced);
+  if (forced && chance(aug.force_probability)) force_agents(agents, rng, aug, attr, states, valid, forced);
 
   // Map: the segments near the centre or near every agent's path (scene frame distances), up to
   // max_polylines, with the traffic lights of t0.

@@ -49,11 +49,25 @@ struct AugmentConfig {
   // at U[2, 5] m/s^2 (a braking-leader curriculum the data lacks); the other agents' future
   // samples within brake_clear_m of its new position are then no longer targets (valid = 0):
   // what they did in the log was a reaction to a leader that no longer drives that way.
+  // With brake_followers the vehicles behind it in its lane (and behind those, in a chain) are
+  // not cleared but given a counterfactual target: their logged path driven at the lower of the
+  // logged speed and an IDM speed behind the braked car ahead (follower_* below: the IDM
+  // controller's defaults but a 1 s time headway instead of 1.5 s, so that a follower at a
+  // short human headway is not braked harder than its leader's braking asks), so the loss asks
+  // a follower to brake, which the log never shows. A forced follower is driven
+  // the same way, so no forced input drives through the stopped leader. The braking leader is
+  // then drawn among the candidates that have such a follower, when any has.
   double force_probability = 0.0;
   double force_agent_probability = 0.3;
   double force_ego_probability = 0.5;
   double brake_probability = 0.0;
   double brake_clear_m = 10.0;
+  bool brake_followers = false;
+  double follower_time_headway_s = 1.0;   // IDM's T
+  double follower_min_gap_m = 2.0;        // IDM's s0
+  double follower_accel_mps2 = 1.5;       // IDM's a
+  double follower_decel_mps2 = 2.0;       // IDM's comfortable b
+  double follower_max_decel_mps2 = 5.0;   // the dynamics' bound
   static AugmentConfig paper(bool nlls) { return {0.1, 0.1, 10.0, 0.8, nlls ? 0.1 : 0.0}; }
 };
 
@@ -97,7 +111,7 @@ class WindowDataset {
   // Draws the teacher-forced agents of one window (and the braking curriculum), writing forced[]
   // and, for a braking leader, its new future states and the others' cleared targets.
   void force_agents(std::span<const int> agents, std::mt19937_64* rng, const AugmentConfig& aug,
-                    float* states, float* valid, float* forced) const;
+                    const float* attr, float* states, float* valid, float* forced) const;
 
   WindowConfig config_;
   std::vector<SceneData> scenes_;

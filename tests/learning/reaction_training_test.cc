@@ -54,6 +54,45 @@ TEST(ReactionTraining, ForcesOnlyAgentsWithAFullFutureAndBrakesALeader) {
   EXPECT_FALSE(d.batch(idx).forced.defined());
 }
 
+// brake_followers: the ego 12 m behind the braking leader and a car 14 m behind the ego, all at
+// 12 m/s. The leader is the one forced car with a follower, so it brakes; the ego keeps its targets,
+// now its logged path driven at the IDM speed behind the leader, and the last car brakes behind
+// the ego in turn (forced, so it is an input only).
+TEST(ReactionTraining, FollowersOfTheBrakingLeaderGetIdmBrakedTargets) {
+  WindowDataset d({tiny_scene({{0, 0, 0, 12}, {12, 0, 0, 12}, {-14, 0, 0, 12}})}, testing::tiny_window(8, 30), 10, 10);
+  AugmentConfig aug;
+  aug.force_probability = 1.0, aug.force_agent_probability = 1.0, aug.force_ego_probability = 0.0;
+  aug.brake_probability = 1.0, aug.brake_followers = true;
+  std::mt19937_64 rng(3);
+  const std::size_t idx[] = {0};
+  const SceneTensors b = d.batch(idx, &rng, aug);
+  const int h = 10, steps = d.config().steps();
+  auto at = [&](int agent, int k, int field) { return b.states[0][agent][k][field].item<double>(); };
+  ASSERT_EQ(b.forced[0][0].item<float>(), 0.0f);
+  ASSERT_EQ(b.forced[0][1].item<float>(), 1.0f);
+  ASSERT_LT(at(1, steps - 1, kSpeed), 12.0 - 2.0 * 2.9);  // the leader braked (>= 2 m/s^2 for 3 s)
+  // The first step by hand: bumper gap 12 - 4.5 = 7.5 m, desired gap 2 + 12 x 1 s (equal speeds),
+  // accel 1.5 (1 - (14 / 7.5)^2); travelled with the mean of the two speeds.
+  const double v1 = 12.0 + 0.1 * 1.5 * (1.0 - (14.0 / 7.5) * (14.0 / 7.5));
+  EXPECT_NEAR(at(0, h + 1, kSpeed), v1, 1e-4);
+  EXPECT_NEAR(at(0, h + 1, kX) - at(0, h, kX), 0.05 * (12.0 + v1), 1e-4);
+  for (int k = h + 1; k < steps; ++k) {
+    EXPECT_EQ(b.valid[0][0][k].item<float>(), 1.0f) << "step " << k;  // a target, not cleared
+    EXPECT_LE(at(0, k, kSpeed), at(0, k - 1, kSpeed) + 1e-5) << "step " << k;
+    EXPECT_GE(at(0, k, kX), at(0, k - 1, kX) - 1e-5);
+    EXPECT_NEAR(at(0, k, kY), 0.0, 1e-4);
+    EXPECT_NEAR(at(0, k, kCos), 1.0, 1e-5);
+    EXPECT_GT(at(1, k, kX) - at(0, k, kX), 4.5) << "the ego's target overlaps the leader at step " << k;
+    EXPECT_GT(at(0, k, kX) - at(2, k, kX), 4.5) << "the last car overlaps the ego at step " << k;
+  }
+  EXPECT_LT(at(0, steps - 1, kSpeed), 8.0);  // it braked, where its log keeps 12 m/s
+  EXPECT_LT(at(2, steps - 1, kSpeed), at(2, h, kSpeed));
+  // Without the option the same draw clears the ego's targets that reach the leader instead.
+  aug.brake_followers = false;
+  std::mt19937_64 rng2(3);
+  EXPECT_EQ(d.batch(idx, &rng2, aug).valid[0][0][steps - 1].item<float>(), 0.0f);
+}
+
 // Two 4.5 x 2 m vehicles heading +x: attributes [1, 2, attr] and t0 states [1, 2, 5], the
 // second `ahead_m` in front of the first.
 std::pair<torch::Tensor, torch::Tensor> two_cars(double ahead_m, double speed_mps = 0.0) {
