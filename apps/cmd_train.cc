@@ -43,6 +43,7 @@ struct TrainOptions {
   std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
   double headway_weight = 0.0, headway_time = 0.5, headway_gap = 1.0;
   bool brake_followers = false;
+  double offroad_weight = 0.0, offroad_margin = 0.3;
   std::optional<std::string> select_on, map_selection;
   std::optional<int> t0_max;
   DistributedOptions dist;  // data parallelism
@@ -110,6 +111,11 @@ Handler register_train(CLI::App& sub) {
       ->check(CLI::NonNegativeNumber);
   sub.add_option("--headway-gap", o->headway_gap, "Desired standstill gap of that penalty in m (default 1)")
       ->check(CLI::NonNegativeNumber);
+  sub.add_option("--offroad-weight", o->offroad_weight,
+                 "Weight of the road-edge penalty: a rolled-out vehicle within the margin of a road edge or across it (default 0: off)")
+      ->check(CLI::NonNegativeNumber);
+  sub.add_option("--offroad-margin", o->offroad_margin, "Margin of that penalty in m (default 0.3)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--select-on", o->select_on, "Kept epoch: lowest val fde (all agents) or fde_moving (local)")
       ->check(CLI::IsMember({"fde", "fde_moving"}));
   sub.add_option("--map-selection", o->map_selection, "Map segments near the centre or near every agent (local: agents)")
@@ -140,6 +146,8 @@ Handler register_train(CLI::App& sub) {
     c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
     c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
     c.headway_time_s = o->headway_time, c.headway_gap_m = o->headway_gap;
+    c.offroad_weight = is_sampp ? 0.0 : o->offroad_weight;
+    c.offroad_margin_m = o->offroad_margin;
     c.select_on_moving = o->select_on.value_or(r.select_on) == "fde_moving";
     c.window.map_selection = *learning::parse_map_selection(o->map_selection.value_or(r.map_selection));
     const int t0_max = o->t0_max.value_or(r.t0_max) < 0 ? std::numeric_limits<int>::max() : o->t0_max.value_or(r.t0_max);
@@ -168,6 +176,7 @@ Handler register_train(CLI::App& sub) {
                              {"collision_weight", c.collision_weight},
                              {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
                              {"headway_gap_m", c.headway_gap_m},
+                             {"offroad_weight", c.offroad_weight}, {"offroad_margin_m", c.offroad_margin_m},
                              {"select_on", c.select_on_moving ? "fde_moving" : "fde"},
                              {"map_selection", std::string(learning::to_string(c.window.map_selection))},
                              {"t0_max", o->t0_max.value_or(r.t0_max)}};

@@ -1,6 +1,8 @@
 #include "learning/losses.h"
 
+#include "env/road_graph.h"
 #include "env/scenario.h"
+#include "learning/scene_tensors.h"
 #include "learning/torch_unicycle.h"
 
 namespace imapsim::learning {
@@ -114,6 +116,70 @@ torch::Tensor headway_loss(const torch::Tensor& states, const torch::Tensor& att
   // quadratically, so the few large violations cannot outweigh the imitation loss.
   auto cost = torch::where(v < 1.0, 0.5 * v * v, v - 0.5);
   return (cost * pair.unsqueeze(-1)).sum() / (present.sum() * states.size(2)).clamp_min(1.0);
+}
+
+namespace {
+
+// Signed distance [B, A, T] of positions xy [B, A, T, 2] to the line of their nearest edge
+// segment (a, b [B, S, 2], valid [B, S]) and the mask [B, A, T] of those within 3 m of it.
+std::pair<torch::Tensor, torch::Tensor> edge_distance(const torch::Tensor& xy, const torch::Tensor& a,
+                                                      const torch::Tensor& b, const torch::Tensor& valid) {
+  const long bs = xy.size(0), n = xy.size(1) * xy.size(2);
+  const auto p = xy.reshape({bs, n, 1, 2});
+  torch::Tensor nearest, near;
+  {
+    torch::NoGradGuard no_grad;
+    const auto pd = p.detach();
+    const auto ab = (b - a).unsqueeze(1), ap = pd - a.unsqueeze(1);        // [B, 1|n, S, 2]
+    const auto len2 = (ab * ab).sum(-1).clamp_min(1e-9);
+    const auto u = ((ap * ab).sum(-1) / len2).clamp(0.0, 1.0);               // [B, n, S]
+    const auto d2 = (ap - u.unsqueeze(-1) * ab).pow(2).sum(-1) + (1.0 - valid.unsqueeze(1)) * 1e12;
+    auto [best, idx] = d2.min(-1);                                           // [B, n]
+    nearest = idx, near = (best < 9.0).to(xy.scalar_type());
+  }
+  const auto pick = [&](const torch::Tensor& t) { return t.gather(1, nearest.unsqueeze(-1).expand({bs, n, 2})); };
+  const auto pa = pick(a), pb = pick(b), q = p.squeeze(2);                   // [B, n, 2]
+  const auto d = pb - pa;
+  const auto len = d.pow(2).sum(-1).clamp_min(1e-9).sqrt();
+  const auto cross = (q.select(-1, 0) - pa.select(-1, 0)) * d.select(-1, 1) -
+                     (q.select(-1, 1) - pa.select(-1, 1)) * d.select(-1, 0);
+  const auto shape = xy.sizes().slice(0, 3);
+  return {(cross / len).reshape(shape), near.reshape(shape)};
+}
+
+}  // namespace
+
+torch::Tensor offroad_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
+                           const torch::Tensor& forced, const torch::Tensor& start, const torch::Tensor& map_points,
+                           const torch::Tensor& map_mask, double margin_m) {
+  const long bs = states.size(0), l = map_points.size(1), pp = map_points.size(2);
+  const auto opts = states.options();
+  const int edge = 4 + kNumLightClasses + static_cast<int>(RoadType::kRoadEdge);
+  // Edge segments between consecutive road-edge points, the valid ones first (sorted), cut to
+  // the largest count in the batch.
+  const auto is_edge = (map_points.select(-1, edge) * map_mask).to(opts);   // [B, L, P]
+  auto a = map_points.narrow(2, 0, pp - 1).narrow(-1, 0, 2).reshape({bs, l * (pp - 1), 2}).to(opts);
+  auto b = map_points.narrow(2, 1, pp - 1).narrow(-1, 0, 2).reshape({bs, l * (pp - 1), 2}).to(opts);
+  auto ok = (is_edge.narrow(2, 0, pp - 1) * is_edge.narrow(2, 1, pp - 1)).reshape({bs, l * (pp - 1)});
+  const long count = ok.sum(1).max().item<long>();
+  if (count == 0) return torch::zeros({}, opts);
+  const auto order = std::get<1>(ok.sort(/*stable=*/true, /*dim=*/1, /*descending=*/true)).narrow(1, 0, count);
+  const auto idx2 = order.unsqueeze(-1).expand({bs, count, 2});
+  a = a.gather(1, idx2), b = b.gather(1, idx2), ok = ok.gather(1, order);
+
+  const auto half_width = 0.5 * attr.select(-1, 1).to(opts);                 // [B, A]
+  auto agents = present.to(opts) * (1.0 - attr.select(-1, 2 + static_cast<int>(AgentType::kPedestrian)).to(opts));
+  if (forced.defined()) agents = agents * (1.0 - forced.to(opts));
+  {
+    torch::NoGradGuard no_grad;
+    const auto [d0, near0] = edge_distance(start.narrow(-1, 0, 2).unsqueeze(2).to(opts), a, b, ok);
+    const auto clear = 1.0 - near0.squeeze(2) * (d0.squeeze(2) + half_width + margin_m > 0.0).to(opts);
+    agents = agents * clear;
+  }
+  const auto [dist, near] = edge_distance(states.narrow(-1, 0, 2), a, b, ok);  // [B, A, H]
+  const auto v = torch::relu(dist + half_width.unsqueeze(-1) + margin_m) * near;
+  const auto cost = torch::where(v < 1.0, 0.5 * v * v, v - 0.5);
+  return (cost * agents.unsqueeze(-1)).sum() / (present.sum() * states.size(2)).clamp_min(1.0);
 }
 
 }  // namespace imapsim::learning

@@ -41,6 +41,19 @@ torch::Tensor collision_loss(const torch::Tensor& states, const torch::Tensor& a
 torch::Tensor headway_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
                            const torch::Tensor& forced, const torch::Tensor& start, double time_s, double gap_m);
 
+// Road-edge penalty on a rollout: for every present, non-forced vehicle or cyclist at every step,
+// the signed distance of its centre to the line of the nearest road-edge segment of the
+// window's map (consecutive road-edge points of map_points [B, L, P, kMapPointDim] with
+// map_mask [B, L, P]; positive on the right of the edge's direction, off the road, as WOMD
+// orients its edges) gives the violation relu(distance + width / 2 + margin_m): the box reaching
+// within margin_m of the edge or across it. Costed by a Huber of 1 m; only where the nearest
+// segment lies within 3 m (beyond, the line says nothing). Agents already that close at
+// `start` [B, A, 5] (parked at the kerb, annotation noise) are left out. Mean over present
+// agents and steps. The nearest segment is found without gradient; the distance to it has one.
+torch::Tensor offroad_loss(const torch::Tensor& states, const torch::Tensor& attr, const torch::Tensor& present,
+                           const torch::Tensor& forced, const torch::Tensor& start, const torch::Tensor& map_points,
+                           const torch::Tensor& map_mask, double margin_m);
+
 // The overlap of every pair of rolled-out agents (three circles each, as collision_loss):
 // states [B, A, H, 5] -> squared overlap depth summed over the circle pairs [B, i, j, H].
 torch::Tensor circle_overlap(const torch::Tensor& states, const torch::Tensor& attr);

@@ -44,6 +44,10 @@ struct TrainLoopConfig {
   double headway_weight = 0.0;
   double headway_time_s = 0.5;
   double headway_gap_m = 1.0;
+  // Weight of the road-edge penalty (offroad_loss): a rolled-out vehicle within offroad_margin_m
+  // of a road edge or across it. 0: off.
+  double offroad_weight = 0.0;
+  double offroad_margin_m = 0.3;
   bool select_on_moving = false;
   std::uint64_t seed = 0;
   int threads = 1;           // torch intra-op threads (DESIGN: one was fastest)

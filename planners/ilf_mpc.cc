@@ -19,10 +19,9 @@ PlanResult IlfMpc::plan(const PlanningProblem& problem, const torch::Tensor& war
   torch::NoGradGuard no_grad;
   detail::check_problem(problem);
   const auto& mpc = config_.mpc;
-  const auto opts = problem.scene.scene.states.options();
   predictor_->reset_counters();
   predictor_->prepare(problem.scene, mpc.horizon);
-  cem_.reset(detail::initial_mean(warm_start, mpc.horizon, opts));
+  detail::start_search(cem_, mpc, problem, warm_start, *predictor_);
   const auto s0 = problem.scene.ego_state0();
 
   Prediction fixed;  // the non-reactive prediction, computed on first use

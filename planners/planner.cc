@@ -2,6 +2,7 @@
 
 #include "env/core/error.h"
 #include "planners/ego_rollout.h"
+#include "planners/reference_guess.h"
 
 namespace imapsim::planners {
 
@@ -37,6 +38,22 @@ torch::Tensor initial_mean(const torch::Tensor& warm, int horizon, const torch::
   return warm.detach().to(options);
 }
 
+void start_search(Cem& cem, const MpcConfig& c, const PlanningProblem& p, const torch::Tensor& warm,
+                  Predictor& predictor) {
+  const auto opts = p.scene.scene.states.options();
+  auto mean = initial_mean(warm, c.horizon, opts);
+  if (c.reference_guess && p.reward.reference.defined() && p.reward.reference.size(0) >= 2) {
+    const std::optional<double> speed =
+        c.weights.speed > 0.0 ? std::optional<double>(c.weights.target_speed_mps) : std::nullopt;
+    const auto guess = reference_guess(p.scene.ego_state0(), p.reward.reference, c.horizon, speed, c.cem.dynamics);
+    const auto both = torch::stack({Cem::clamp_to_bounds(mean, c.cem.dynamics), guess.to(opts)});
+    const auto states = rollout_ego(p.scene.ego_state0(), both, c.cem.dynamics);
+    const auto total = score(c, p, states, both, predictor.predict(states)).total;
+    if (total[1].item<double>() > total[0].item<double>()) mean = both[1];  // ties keep the warm start
+  }
+  cem.reset(mean);
+}
+
 RewardTerms score(const MpcConfig& c, const PlanningProblem& p, const torch::Tensor& ego_states,
                   const torch::Tensor& ego_actions, const Prediction& pred) {
   JointTrajectories j;
@@ -51,12 +68,24 @@ RewardTerms score(const MpcConfig& c, const PlanningProblem& p, const torch::Ten
 
 PlanResult finish(const MpcConfig& c, const PlanningProblem& p, Predictor& predictor, const torch::Tensor& actions,
                   const Cem& cem) {
+  // The candidates for the returned plan: the search's result and, with keep_best_sample, the
+  // best sample it scored, rolled out together (one predictor call of 1 or 2 rows).
+  const bool with_best = c.keep_best_sample && cem.best_sample().defined();
+  const auto candidates =
+      with_best ? torch::stack({actions, cem.best_sample().to(actions.options())}) : actions.unsqueeze(0);
+  const auto states = rollout_ego(p.scene.ego_state0(), candidates, c.cem.dynamics);
+  const Prediction pred = predictor.predict(states);
+  const RewardTerms terms = score(c, p, states, candidates, pred);
+  // Ties keep the search's result.
+  const long pick = with_best && terms.total[1].item<double>() > terms.total[0].item<double>() ? 1 : 0;
+  const auto row = [&](const torch::Tensor& t) { return t.size(0) == 1 ? t : t.narrow(0, pick, 1); };
   PlanResult r;
-  r.actions = actions.clone();
-  const auto states = rollout_ego(p.scene.ego_state0(), r.actions.unsqueeze(0), c.cem.dynamics);
-  r.ego_states = states[0];
-  r.prediction = predictor.predict(states);
-  r.reward = score(c, p, states, r.actions.unsqueeze(0), r.prediction);
+  r.actions = candidates[pick].clone();
+  r.ego_states = states[pick];
+  r.prediction.states = row(pred.states);
+  r.prediction.mask = row(pred.mask);
+  r.reward = {row(terms.proximity), row(terms.heading), row(terms.action), row(terms.lane), row(terms.collision),
+              row(terms.offroad),   row(terms.speed),   row(terms.adversarial), row(terms.total)};
   r.record = cem.record();
   r.best_sample = cem.best_sample();
   r.best_sample_reward = cem.best_reward();

@@ -30,10 +30,17 @@ struct MpcConfig {
   // Seeds the planner's CEM generator once, at construction: a sequence of plan() calls is
   // reproducible for a seed (and a torch thread count), each plan drawing fresh samples.
   std::uint64_t seed = 0;
+  // With a reference path in the problem, every plan's CEM starts from the pure-pursuit guess
+  // along it (planners/reference_guess.h) instead of the warm start when the guess scores higher.
+  bool reference_guess = true;
+  // Return the better of the CEM's final mean and the best sample it scored. The paper returns
+  // the mean; but the mean of the elites blends them, and when one candidate is far better
+  // than the rest (the reference guess in a bend) the blend can lose it for good.
+  bool keep_best_sample = true;
 };
 
 struct PlanResult {
-  torch::Tensor actions;     // [H, 2] the plan (CEM mean after the last iteration), inside the bounds
+  torch::Tensor actions;     // [H, 2] the plan (the CEM's final mean or best sample, MpcConfig), inside the bounds
   torch::Tensor ego_states;  // [H, 5] the ego's states under `actions`, steps 1..H
   // The others for the returned plan ([1, A, H, 5], mask [1, A, H]): reacting to it when the
   // predictor is reactive (one more rollout after the search, as Algorithms 1 and 2 end).
@@ -65,10 +72,17 @@ torch::Tensor shift_plan(const torch::Tensor& actions, int steps = 1);
 namespace detail {
 // The CEM's start: the warm start (checked [H, 2], converted to `options`) or zeros.
 torch::Tensor initial_mean(const torch::Tensor& warm_start, int horizon, const torch::TensorOptions& options);
+// Resets `cem` to its start: initial_mean, or with config.reference_guess and a reference in
+// the problem, the reference guess where that scores higher (one predictor call of 2 rows;
+// `predictor` must be prepared).
+void start_search(Cem& cem, const MpcConfig& config, const PlanningProblem& problem, const torch::Tensor& warm_start,
+                  Predictor& predictor);
 // Scores ego candidates (states, actions) against a prediction.
 RewardTerms score(const MpcConfig& config, const PlanningProblem& problem, const torch::Tensor& ego_states,
                   const torch::Tensor& ego_actions, const Prediction& prediction);
-// Final rollout and reward of the plan `actions`, plus the search diagnostics.
+// Final rollout and reward of the plan: `actions` (the search's result) or, with
+// config.keep_best_sample, the CEM's best sample where that scores higher; plus the search
+// diagnostics.
 PlanResult finish(const MpcConfig& config, const PlanningProblem& problem, Predictor& predictor,
                   const torch::Tensor& actions, const Cem& cem);
 void check_problem(const PlanningProblem& problem);

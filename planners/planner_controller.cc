@@ -75,6 +75,8 @@ PlannerControllerConfig planner_config_from(const std::string& name, const Contr
   c.mpc.cem.init_std_accel_mps2 = p.get("init_std_accel", c.mpc.cem.init_std_accel_mps2);
   c.mpc.cem.init_std_yaw_rate_radps = p.get("init_std_yaw_rate", c.mpc.cem.init_std_yaw_rate_radps);
   c.mpc.cem.include_mean = p.get_bool("include_mean", true);
+  c.mpc.reference_guess = p.get_bool("reference_guess", c.mpc.reference_guess);
+  c.mpc.keep_best_sample = p.get_bool("keep_best_sample", c.mpc.keep_best_sample);
   c.iterations = p.get_int("iterations", c.iterations);
   c.cem_iterations = p.get_int("cem_iterations", c.cem_iterations);
   c.replan_every = p.get_int("replan_every", c.replan_every);

@@ -27,6 +27,7 @@ struct Forward {
 struct LossTerms {
   double huber_delta = 1.0, heading_weight = 1.0, moving_weight = 1.0, collision_weight = 0.0;
   double headway_weight = 0.0, headway_time_s = 0.5, headway_gap_m = 1.0;
+  double offroad_weight = 0.0, offroad_margin_m = 0.3;
 };
 
 Forward forward(ImapNet& net, const learning::SceneTensors& batch, const learning::WindowConfig& w, const LossTerms& lt) {
@@ -57,12 +58,15 @@ Forward forward(ImapNet& net, const learning::SceneTensors& batch, const learnin
   if (lt.headway_weight > 0.0)
     f.loss = f.loss + lt.headway_weight * learning::headway_loss(f.pred, batch.attr, enc.mask, batch.forced, enc.state0,
                                                        lt.headway_time_s, lt.headway_gap_m);
+  if (lt.offroad_weight > 0.0)
+    f.loss = f.loss + lt.offroad_weight * learning::offroad_loss(f.pred, batch.attr, enc.mask, batch.forced, enc.state0,
+                                                                 batch.map_points, batch.map_mask, lt.offroad_margin_m);
   return f;
 }
 
 LossTerms loss_terms(const TrainConfig& c) {
   return {c.huber_delta, c.heading_weight, c.moving_weight, c.collision_weight,
-          c.headway_weight, c.headway_time_s, c.headway_gap_m};
+          c.headway_weight, c.headway_time_s, c.headway_gap_m, c.offroad_weight, c.offroad_margin_m};
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // local-architecture training run is the IMAP trainer's (tests/agents/imap/trainer_test.cc).
 #include <gtest/gtest.h>
 
+#include "env/road_graph.h"
 #include "learning/dataset.h"
 #include "learning/featurize.h"
 #include "learning/losses.h"
@@ -131,6 +132,52 @@ TEST(ReactionTraining, CollisionLossPenalisesOverlapOnly) {
   collision_loss(x, attr, present, {}, start).backward();
   EXPECT_LT(x.grad()[0][1][2][kX].item<double>(), 0.0);  // agent 1 (in front) moving on lowers it
   EXPECT_GT(x.grad()[0][0][2][kX].item<double>(), 0.0);  // agent 0 (behind) moving on raises it
+}
+
+// A road edge along y = -3 m pointing +x (the road on its left, y > -3), as one map segment of
+// 5 points, and 2 m wide vehicles at given y: y 0 is clear of the 0.3 m margin, y -1.9 reaches
+// 0.2 m into it, y -3.5 has crossed the edge (0.5 m beyond its line: 1.8 m of violation).
+TEST(ReactionTraining, OffroadLossPenalisesReachingTheRoadEdge) {
+  const int pp = 5, edge = 4 + kNumLightClasses + static_cast<int>(RoadType::kRoadEdge);
+  auto points = torch::zeros({1, 1, pp, kMapPointDim});
+  for (int k = 0; k < pp; ++k) points[0][0][k][0] = -10.0 + 10.0 * k, points[0][0][k][1] = -3.0, points[0][0][k][edge] = 1.0;
+  const auto mask = torch::ones({1, 1, pp});
+  auto cars = [](std::vector<double> ys) {
+    const long a = static_cast<long>(ys.size());
+    auto attr = torch::zeros({1, a, kAgentAttrDim});
+    attr.select(-1, 0).fill_(4.5), attr.select(-1, 1).fill_(2.0);
+    auto st = torch::zeros({1, a, kStateDim});
+    st.select(-1, kCos).fill_(1.0);
+    for (long i = 0; i < a; ++i) st[0][i][kY] = ys[i];
+    return std::pair{attr, st};
+  };
+  const auto [attr, start] = cars({0.0, 0.0, 0.0});
+  auto states = start.unsqueeze(2).clone();  // [1, 3, 1, 5]: one step
+  const auto present = torch::ones({1, 3});
+  EXPECT_EQ(offroad_loss(states, attr, present, {}, start, points, mask, 0.3).item<double>(), 0.0);
+  states[0][1][0][kY] = -1.9, states[0][2][0][kY] = -3.5;
+  const double expected = (0.5 * 0.2 * 0.2 + (1.8 - 0.5)) / 3.0;  // Huber of 1 m; mean over 3 agent-steps
+  EXPECT_NEAR(offroad_loss(states, attr, present, {}, start, points, mask, 0.3).item<double>(), expected, 1e-5);
+  // The gradient moves the cars back onto the road (+y), not along it.
+  auto x = states.clone().requires_grad_(true);
+  offroad_loss(x, attr, present, {}, start, points, mask, 0.3).backward();
+  EXPECT_LT(x.grad()[0][1][0][kY].item<double>(), 0.0);
+  EXPECT_LT(x.grad()[0][2][0][kY].item<double>(), 0.0);
+  EXPECT_NEAR(x.grad()[0][1][0][kX].item<double>(), 0.0, 1e-9);
+  // Left out: forced agents, pedestrians, absent agents, cars already at the edge at t0, and
+  // everything without a road edge in the map.
+  auto forced = torch::tensor({{0.0f, 1.0f, 1.0f}});
+  EXPECT_EQ(offroad_loss(states, attr, present, forced, start, points, mask, 0.3).item<double>(), 0.0);
+  auto ped = attr.clone();
+  ped[0][1].zero_(), ped[0][1][0] = 0.8, ped[0][1][1] = 0.8, ped[0][1][2 + static_cast<int>(AgentType::kPedestrian)] = 1;
+  ped[0][2] = ped[0][1];
+  EXPECT_EQ(offroad_loss(states, ped, present, {}, start, points, mask, 0.3).item<double>(), 0.0);
+  auto at_kerb = start.clone();
+  at_kerb[0][1][kY] = -2.0, at_kerb[0][2][kY] = -3.2;
+  EXPECT_EQ(offroad_loss(states, attr, present, {}, at_kerb, points, mask, 0.3).item<double>(), 0.0);
+  auto lane = points.clone();
+  lane.select(-1, edge).zero_();
+  EXPECT_EQ(offroad_loss(states, attr, present, {}, start, lane, mask, 0.3).item<double>(), 0.0);
 }
 
 TEST(ReactionTraining, HeadwayLossAsksTheFollowerToKeepItsDistance) {

@@ -7,6 +7,8 @@
 #include "planners/ilf_mpc.h"
 #include "planners/imap_predictor.h"
 #include "planners/log_replay_predictor.h"
+#include "planners/reference_guess.h"
+#include "planners/tensor_geometry.h"
 #include "planners/road_tensors.h"
 #include "tests/planners/planning_fixture.h"
 
@@ -75,15 +77,65 @@ TEST(IlfMpc, ChangesLaneWithConstantVelocityPredictions) {
   EXPECT_LT(r.reward.heading.abs().item<float>(), 2.0 * 0.3);
   EXPECT_EQ(r.reward.collision.item<float>(), 0.0f);
   // The reward of the returned plan is the one the diagnostics report; the record has one
-  // entry per iteration; a non-reactive prediction is computed once (+ once for the result).
+  // entry per iteration; a non-reactive prediction is computed once (+ once for the start, the
+  // warm start against the reference guess, and once for the result).
   EXPECT_NEAR(r.total_reward(), reward_of(c.mpc, problem, *cv, r.actions), 1e-3);
   EXPECT_EQ(r.record.iterations.size(), 20u);
-  EXPECT_EQ(r.predictor_calls, 2);
+  EXPECT_EQ(r.predictor_calls, 3);
   EXPECT_GT(r.record.iterations.back().elite_mean_reward, r.record.iterations.front().elite_mean_reward);
   const int n = iterations_to_within(r.record.elite_mean_rewards(), 0.01);
   EXPECT_GE(n, 1);
   EXPECT_LE(n, 20);
   EXPECT_GT(r.wall_s, 0.0);
+}
+
+// A bend like scenarios/planning/08's: the reference turns left by 0.6 rad from 2 m ahead, with
+// road edges 3 m either side, so that driving on straight leaves the road within 12 m. The
+// search starts from the reference guess, which scores higher than going straight, and the plan
+// is never worse than the best sample.
+TEST(IlfMpc, FollowsABendingReferenceFromAStraightStart) {
+  torch::set_num_threads(1);
+  std::vector<Vec2> line, left, right;
+  auto add = [&](Vec2 p, double heading) {
+    const Vec2 normal{-std::sin(heading), std::cos(heading)};
+    line.push_back(p), left.push_back(p + 3.0 * normal), right.push_back(p - 3.0 * normal);
+  };
+  for (double x = -5.0; x < 2.0; x += 1.0) add({x, 0.0}, 0.0);
+  for (double a = 0.0; a < 0.6; a += 0.03) add({2.0 + 20.0 * std::sin(a), 20.0 * (1.0 - std::cos(a))}, a);
+  const Vec2 end{2.0 + 20.0 * std::sin(0.6), 20.0 * (1.0 - std::cos(0.6))};
+  for (double d = 0.0; d <= 50.0; d += 1.0) add(end + d * Vec2{std::cos(0.6), std::sin(0.6)}, 0.6);
+  std::vector<double> edges;
+  for (const auto* side : {&left, &right})
+    for (std::size_t k = 0; k + 1 < side->size(); ++k)
+      edges.insert(edges.end(), {(*side)[k].x, (*side)[k].y, (*side)[k + 1].x, (*side)[k + 1].y});
+  PlanningProblem problem;
+  problem.scene = planning_scene(imapsim::testing::scenario_with({imapsim::testing::straight_track(1, 0, 0, 6.0)}));
+  problem.reward.reference = polyline_tensor(line, Se2{});
+  problem.reward.road_edges = torch::tensor(edges, torch::kFloat64).reshape({-1, 4}).to(torch::kFloat32);
+  problem.reward.target_heading_rad = 0.6;
+  IlfConfig c;
+  c.mpc = small_mpc(30);
+  c.mpc.weights = RewardWeights{};
+  c.mpc.weights.accel = 0.05, c.mpc.weights.yaw_rate = 0.5, c.mpc.weights.lane = 0.5;
+  c.mpc.weights.speed = 0.02, c.mpc.weights.target_speed_mps = 8.7;
+  c.mpc.cem.include_mean = true;
+  c.iterations = 10;
+  auto cv = std::make_shared<ConstantVelocityPredictor>();
+  const auto plan = [&](bool guess, bool keep_best) {
+    IlfConfig k = c;
+    k.mpc.reference_guess = guess, k.mpc.keep_best_sample = keep_best;
+    return IlfMpc(k, cv).plan(problem);
+  };
+  const auto r = plan(true, true);
+  const auto guess = reference_guess(problem.scene.ego_state0(), problem.reward.reference, 30, 8.7, c.mpc.cem.dynamics);
+  EXPECT_GE(r.total_reward(), reward_of(c.mpc, problem, *cv, guess) - 1e-3);
+  EXPECT_EQ(r.reward.offroad.item<float>(), 0.0f);
+  const auto off = point_polyline_distance(r.ego_states.narrow(1, 0, 2).unsqueeze(0), problem.reward.reference)[0];
+  EXPECT_LT(off.max().item<float>(), 1.0f) << r.ego_states;
+  EXPECT_GE(r.total_reward(), plan(false, false).total_reward());
+  // keep_best_sample alone: the plan is never worse than the best candidate scored.
+  const auto kept = plan(false, true);
+  EXPECT_GE(kept.total_reward(), kept.best_sample_reward - 1e-3);
 }
 
 TEST(IlfMpc, DeterministicForASeed) {
@@ -149,7 +201,7 @@ TEST(IbrMpc, EqualsIlfWithANonReactivePredictor) {
   const auto a = IlfMpc(ilf, log).plan(problem);
   const auto b = IbrMpc(ibr, log).plan(problem);
   EXPECT_TRUE(torch::equal(a.actions, b.actions));
-  EXPECT_EQ(b.predictor_calls, 2);
+  EXPECT_EQ(b.predictor_calls, 3);
   EXPECT_EQ(b.record.iterations.size(), 6u);
 }
 
@@ -181,9 +233,10 @@ TEST(IlfMpc, RollsTheImapPolicyOutForEveryCandidate) {
   EXPECT_EQ(planner.name(), "ilf_mpc");
   const auto r = planner.plan(problem);
   expect_inside_bounds(r.actions, c.mpc.cem.dynamics);
-  // One batched rollout of M candidates per iteration, plus one for the returned plan.
-  EXPECT_EQ(r.predictor_calls, 5);
-  EXPECT_EQ(r.predictor_rows, 4 * 16 + 1);
+  // One batched rollout of M candidates per iteration, plus two of 2 rows: the start (warm
+  // start and reference guess) and the returned plan (the final mean and the best sample).
+  EXPECT_EQ(r.predictor_calls, 6);
+  EXPECT_EQ(r.predictor_rows, 2 + 4 * 16 + 2);
   // The returned prediction is the policy's reaction to the returned plan.
   torch::NoGradGuard g;
   const auto enc = imap::encode_history(net, problem.scene.scene, 10, 10);
@@ -208,8 +261,9 @@ TEST(IbrMpc, OneSingleRowRolloutPerOuterIteration) {
   c.cem_iterations = 2;
   const auto r = IbrMpc(c, std::make_shared<ImapPredictor>(net)).plan(problem);
   expect_inside_bounds(r.actions, c.mpc.cem.dynamics);
-  EXPECT_EQ(r.predictor_calls, 5);
-  EXPECT_EQ(r.predictor_rows, 5);
+  // One row per outer iteration, plus the start's and the result's two rows.
+  EXPECT_EQ(r.predictor_calls, 6);
+  EXPECT_EQ(r.predictor_rows, 2 + 4 + 2);
   EXPECT_EQ(r.record.iterations.size(), 8u);
 }
 

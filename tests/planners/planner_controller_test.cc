@@ -16,6 +16,7 @@
 #include "env/core/error.h"
 #include "env/env.h"
 #include "env/io/scenario_loader.h"
+#include "env/scene_model.h"
 #include "planners/ego_rollout.h"
 #include "planners/imap_predictor.h"
 #include "planners/sampp_plan_predictor.h"
@@ -94,6 +95,47 @@ TEST(PlannerController, ChangesIntoTheTargetLaneInClosedLoop) {
     EXPECT_LE(std::fabs(a.accel_mps2), 5.0 + 1e-6);
     EXPECT_LE(std::fabs(a.yaw_rate_radps), 1.0 + 1e-6);
   }
+}
+
+// scenarios/planning/08 (a real WOMD val scene): the ego's logged route bends 29 degrees
+// from the start, with parked cars along the outer edge. With the search's straight start the
+// plan left the road in every episode (issue 15); starting from the reference guess and
+// keeping the best sample, the mpc planner (constant-velocity predictions, the others replaying
+// their logs) follows the route on the road. The weights are the YAML's.
+bool planning_08_leaves_the_road(bool reference_guess) {
+  EnvConfig c;
+  c.name = "planning_08";
+  c.scene = (imapsim::testing::shared_data_dir() / "womd" / "val" / "tfrecord-00642-of-01000_89.json.gz").string();
+  c.start_step = 10;
+  c.episode_steps = 60;
+  c.agents.ego.name = "mpc";
+  c.agents.others.name = kLogReplay;
+  c.termination.on_collision = false;
+  ControllerParams p;
+  p.set_option("predictor", "constant_velocity");
+  p.set("horizon", 30).set("samples", 64).set("elites", 8).set("iterations", 10).set("replan_every", 2);
+  p.set("max_agents", 8).set("target_speed_mps", 8.7);
+  p.set("reward.accel", 0.05).set("reward.yaw_rate", 0.5).set("reward.lane", 0.5).set("reward.speed", 0.02);
+  p.set("reference_guess", reference_guess ? 1.0 : 0.0).set("keep_best_sample", reference_guess ? 1.0 : 0.0);
+  Env env(load_scene_model(c));
+  env.reset(0);
+  PlannerController pc(planner_config_from("mpc", p));
+  const std::vector<int> ego{env.ego_index()};
+  pc.reset(env.view(), ego, 0);
+  bool offroad = false;
+  while (!env.done()) {
+    std::vector<Action> out(1);
+    pc.act(env.view(), ego, out);
+    env.step({{env.scenario().tracks[ego[0]].id, out[0]}});
+    offroad = offroad || env.state().offroad[ego[0]] != 0;
+  }
+  return offroad;
+}
+
+TEST(PlannerController, FollowsTheBendOfPlanning08OnTheRoad) {
+  torch::set_num_threads(1);
+  EXPECT_FALSE(planning_08_leaves_the_road(true));
+  EXPECT_TRUE(planning_08_leaves_the_road(false));  // the old search, for the record
 }
 
 TEST(PlannerController, ReplansOnScheduleAndIsDeterministic) {

@@ -101,14 +101,16 @@ TEST(WomdPlanning, PlansAreFiniteInsideTheBoundsAndBeatStandingStill) {
     const auto ri = IlfMpc(ci, imap_pred).plan(problem);
     ASSERT_TRUE(torch::isfinite(ri.prediction.states).all().item<bool>());
     EXPECT_TRUE(torch::isfinite(ri.reward.total).all().item<bool>());
-    EXPECT_EQ(ri.predictor_rows, 2 * 32 + 1);
+    // 2 iterations of 32 rows, plus 2 rows each for the start (the warm start against the
+    // reference guess) and for the result (the final mean against the best sample).
+    EXPECT_EQ(ri.predictor_rows, 2 + 2 * 32 + 2);
     EXPECT_EQ(ri.record.iterations.size(), 2u);
     IbrConfig cb;
     cb.mpc = c.mpc;
     cb.outer_iterations = 3;
     const auto rb = IbrMpc(cb, imap_pred).plan(problem);
     EXPECT_TRUE(torch::isfinite(rb.reward.total).all().item<bool>());
-    EXPECT_EQ(rb.predictor_rows, 4);
+    EXPECT_EQ(rb.predictor_rows, 2 + 3 + 2);
   }
 }
 

@@ -1,0 +1,78 @@
+#include "planners/reference_guess.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "env/core/error.h"
+
+namespace imapsim::planners {
+
+namespace {
+
+// The point `ahead_m` beyond the projection of `p` on the polyline (past its end, along the
+// last segment).
+Vec2 look_ahead(const std::vector<Vec2>& line, Vec2 p, double ahead_m) {
+  std::size_t best = 0;
+  double best_d2 = std::numeric_limits<double>::infinity(), best_u = 0.0;
+  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+    const Vec2 d = line[k + 1] - line[k];
+    const double len2 = d.dot(d);
+    const double u = len2 > 0.0 ? std::clamp((p - line[k]).dot(d) / len2, 0.0, 1.0) : 0.0;
+    const double d2 = (p - (line[k] + u * d)).dot(p - (line[k] + u * d));
+    if (d2 < best_d2) best_d2 = d2, best = k, best_u = u;
+  }
+  double left = ahead_m;
+  Vec2 at = line[best] + best_u * (line[best + 1] - line[best]);
+  for (std::size_t k = best; k + 1 < line.size(); ++k) {
+    const double rest = (line[k + 1] - at).norm();
+    if (rest >= left || k + 2 == line.size()) {
+      const Vec2 d = line[k + 1] - line[k];
+      const double n = d.norm();
+      return n > 0.0 ? at + (left / n) * d : at;
+    }
+    left -= rest;
+    at = line[k + 1];
+  }
+  return at;
+}
+
+}  // namespace
+
+torch::Tensor reference_guess(const torch::Tensor& state0, const torch::Tensor& reference, int horizon,
+                              std::optional<double> target_speed_mps, const DynamicsConfig& dynamics,
+                              const ReferenceGuessConfig& c) {
+  IMAPSIM_CHECK(state0.numel() == 5, "reference guess: state must hold 5 values, got ", state0.sizes());
+  IMAPSIM_CHECK(reference.dim() == 2 && reference.size(0) >= 2 && reference.size(1) == 2,
+                "reference guess: reference must be [P >= 2, 2], got ", reference.sizes());
+  IMAPSIM_CHECK(horizon >= 1, "reference guess: horizon ", horizon);
+  const auto s = state0.detach().to(torch::kFloat64).contiguous().reshape({5});
+  const auto r = reference.detach().to(torch::kFloat64).contiguous();
+  std::vector<Vec2> line;
+  for (long k = 0; k < r.size(0); ++k) line.push_back({r[k][0].item<double>(), r[k][1].item<double>()});
+  const double* q = s.data_ptr<double>();
+  AgentState state{q[0], q[1], q[2], q[3], q[4]};
+  const double target = target_speed_mps.value_or(state.speed_mps);
+  auto out = torch::zeros({horizon, 2}, torch::kFloat64);
+  auto acc = out.accessor<double, 2>();
+  for (int k = 0; k < horizon; ++k) {
+    const double v = state.speed_mps;
+    const double ahead = std::clamp(c.pursuit_time_s * std::abs(v), c.pursuit_min_m, c.pursuit_max_m);
+    const Vec2 goal = look_ahead(line, state.position(), ahead);
+    const Vec2 d = goal - state.position();
+    // The angle to the goal in the vehicle frame; a speed floor keeps the curvature's yaw rate
+    // defined when standing.
+    const double alpha = std::atan2(-d.x * state.sin_heading + d.y * state.cos_heading,
+                                    d.x * state.cos_heading + d.y * state.sin_heading);
+    Action a;
+    a.yaw_rate_radps = 2.0 * std::max(v, 1.0) * std::sin(alpha) / std::max(d.norm(), 1e-6);
+    a.accel_mps2 = std::clamp((target - v) / c.speed_time_s, -c.max_accel_mps2, c.max_accel_mps2);
+    clip_action(a, dynamics);
+    acc[k][0] = a.accel_mps2, acc[k][1] = a.yaw_rate_radps;
+    state = step_unicycle(state, a, dynamics);
+  }
+  return out.to(state0.scalar_type());
+}
+
+}  // namespace imapsim::planners
