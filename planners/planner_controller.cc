@@ -1,21 +1,16 @@
 #include "planners/planner_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 
 #include "agents/imap/imap_controller.h"
 #include "agents/registry.h"
-#include "agents/sampp/sampp.h"
 #include "env/core/error.h"
-#include "planners/constant_velocity_predictor.h"
 #include "planners/ego_rollout.h"
-#include "planners/ibr_mpc.h"
-#include "planners/ilf_mpc.h"
-#include "planners/imap_predictor.h"
-#include "planners/log_replay_predictor.h"
+#include "planners/planner_tables.h"
 #include "planners/reference_path.h"
 #include "planners/road_tensors.h"
-#include "planners/sampp_plan_predictor.h"
 
 namespace imapsim::planners {
 
@@ -53,19 +48,21 @@ PlannerControllerConfig planner_config_from(const std::string& name, const Contr
   PlannerControllerConfig c;
   const std::string who = name + " controller";
   c.algorithm = name;
-  if (name == "ilf_mpc" || name == "ibr_mpc") {
-    c.predictor = p.get_option("predictor", "imap");
-    if (c.predictor != "imap")
-      IMAPSIM_FAIL(who, ": parameter 'predictor' must be 'imap' (the interactive planners roll out the IMAP policy); "
-                   "use controller 'mpc' with predictor '", c.predictor, "' for a non-interactive planner");
-  } else if (name == "mpc") {
-    c.predictor = p.get_option("predictor", "constant_velocity");
-    if (c.predictor != "constant_velocity" && c.predictor != "log_replay" && c.predictor != "sampp_plan" &&
-        c.predictor != "imap")
-      IMAPSIM_FAIL(who, ": parameter 'predictor' must be constant_velocity, log_replay, sampp_plan or imap, got '",
-                   c.predictor, "'");
-  } else {
-    IMAPSIM_FAIL("planner controller: unknown algorithm '", name, "' (ilf_mpc, ibr_mpc, mpc)");
+  const AlgorithmKind* algorithm = nullptr;
+  for (const AlgorithmKind& a : planning_algorithms())
+    if (a.name == name) algorithm = &a;
+  if (!algorithm) IMAPSIM_FAIL("planner controller: unknown algorithm '", name, "' (ilf_mpc, ibr_mpc, mpc)");
+  const auto& accepted = algorithm->predictors;
+  c.predictor = p.get_option("predictor", std::string(accepted.front()));
+  if (std::find(accepted.begin(), accepted.end(), c.predictor) == accepted.end()) {
+    if (accepted.size() == 1)
+      IMAPSIM_FAIL(who, ": parameter 'predictor' must be '", accepted.front(),
+                   "' (the interactive planners roll out the IMAP policy); use controller 'mpc' with predictor '",
+                   c.predictor, "' for a non-interactive planner");
+    std::string names;
+    for (std::size_t i = 0; i < accepted.size(); ++i)
+      names += (i == 0 ? "" : i + 1 == accepted.size() ? " or " : ", ") + std::string(accepted[i]);
+    IMAPSIM_FAIL(who, ": parameter 'predictor' must be ", names, ", got '", c.predictor, "'");
   }
   c.model = p.get_path("model", "models/imap_map.pt");
   c.sampp_model = p.get_path("sampp_model", "models/sampp_plan.pt");
@@ -133,8 +130,8 @@ void resolve_reference(PlanningTask& task, const Scenario& sc, int ego, int star
 void register_planner_controllers() {
   static std::once_flag once;
   std::call_once(once, [] {
-    for (const char* name : {"ilf_mpc", "ibr_mpc", "mpc"}) {
-      const std::string n = name;
+    for (const AlgorithmKind& a : planning_algorithms()) {
+      const std::string n(a.name);
       register_controller(n, [n](const ControllerParams& p) {
         return std::unique_ptr<Controller>(new PlannerController(planner_config_from(n, p)));
       });
@@ -144,35 +141,14 @@ void register_planner_controllers() {
 
 PlannerController::PlannerController(PlannerControllerConfig config) : config_(std::move(config)) {
   // Loaded once, at construction (so a missing model fails before the episode).
-  if (config_.predictor == "imap") imap_model_ = imap::load_model_cached(config_.model);
-  if (config_.predictor == "sampp_plan")
-    sampp_model_ = std::make_shared<const sampp::LoadedSampp>(sampp::load_sampp(config_.sampp_model));
+  predictor_kind_ = &planning_predictor(config_.predictor);
+  if (predictor_kind_->load) predictor_kind_->load(config_, models_);
 }
 
 std::unique_ptr<Planner> PlannerController::make_planner(std::uint64_t seed) const {
   MpcConfig mpc = config_.mpc;
   mpc.seed = seed;
-  std::shared_ptr<Predictor> predictor;
-  if (config_.predictor == "imap") {
-    predictor = std::make_shared<ImapPredictor>(imap_model_->net);
-  } else if (config_.predictor == "sampp_plan") {
-    predictor = std::make_shared<SamppPlanPredictor>(sampp_model_->net, mpc.cem.dynamics.dt_s);
-  } else if (config_.predictor == "log_replay") {
-    predictor = std::make_shared<LogReplayPredictor>();
-  } else {
-    predictor = std::make_shared<ConstantVelocityPredictor>(mpc.cem.dynamics.dt_s);
-  }
-  if (config_.algorithm == "ibr_mpc") {
-    IbrConfig c;
-    c.mpc = mpc;
-    c.outer_iterations = config_.iterations;
-    c.cem_iterations = config_.cem_iterations;
-    return std::make_unique<IbrMpc>(c, predictor);
-  }
-  IlfConfig c;
-  c.mpc = mpc;
-  c.iterations = config_.iterations;
-  return std::make_unique<IlfMpc>(c, predictor);
+  return planning_algorithm(config_.algorithm).make(config_, mpc, predictor_kind_->make(models_, mpc));
 }
 
 void PlannerController::reset(const WorldView& world, std::span<const int> agents, std::uint64_t seed) {
@@ -186,17 +162,7 @@ void PlannerController::reset(const WorldView& world, std::span<const int> agent
   o.max_agents = config_.max_agents;
   o.agent_radius_m = config_.agent_radius_m;
   o.future_steps = std::max(config_.mpc.horizon, 30);
-  if (config_.predictor == "imap") {
-    const auto& w = imap_model_->window;
-    o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
-    o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m;
-    o.map_selection = w.map_selection;
-  } else if (config_.predictor == "sampp_plan") {
-    const auto& w = sampp_model_->window;
-    o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
-    o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m;
-    o.future_steps = std::max(config_.mpc.horizon, sampp_model_->config.horizon);
-  }
+  if (predictor_kind_->shape_scene) predictor_kind_->shape_scene(models_, config_, o);
   builder_ = std::make_unique<PlanningSceneBuilder>(sc, o);
   resolve_reference(config_.task, sc, ego_, world.now().step);
   planner_ = make_planner(seed);

@@ -25,9 +25,8 @@
 #include <vector>
 
 #include "agents/controller.h"
-#include "agents/imap/model_io.h"
-#include "agents/sampp/sampp.h"
 #include "planners/planner.h"
+#include "planners/planner_tables.h"
 #include "planners/planner_registration.h"
 #include "planners/planning_scene_builder.h"
 
@@ -93,8 +92,8 @@ class PlannerController final : public Controller {
   PlanningProblem problem(const WorldView& world);
 
   PlannerControllerConfig config_;
-  std::shared_ptr<const imap::LoadedModel> imap_model_;     // predictor imap
-  std::shared_ptr<const sampp::LoadedSampp> sampp_model_;   // predictor sampp_plan
+  const PredictorKind* predictor_kind_ = nullptr;  // planner_tables.h, by config_.predictor
+  PredictorModels models_;
   std::unique_ptr<Planner> planner_;
   std::unique_ptr<PlanningSceneBuilder> builder_;
   int ego_ = -1;
