@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "env/agent_assignment.h"
 #include "env/collision/collision_checker.h"
 #include "env/core/error.h"
 #include "env/io/scenario_loader.h"
@@ -32,26 +33,9 @@ SceneModel::SceneModel(EnvConfig config, Scenario scenario)
     if (!index_of_.emplace(s.tracks[i].id, i).second)
       IMAPSIM_FAIL(s.source, ": two tracks share the id ", s.tracks[i].id);
   }
-  for (const auto& [id, spec] : rules.overrides)
-    if (!index_of_.count(id))
-      IMAPSIM_FAIL(config_.name, ": agents.overrides names agent id ", id, ", which scene ", s.name, " does not have");
-
-  assignment_.assign(n, rules.rest);
-  const Vec2 ego_p = s.ego().position_m[start];
-  for (int i = 0; i < n; ++i) {
-    const Track& t = s.tracks[i];
-    if (i == s.ego_index) {
-      assignment_[i] = rules.ego;
-    } else if (auto o = rules.overrides.find(t.id); o != rules.overrides.end()) {
-      assignment_[i] = o->second;
-      if (o->second.name != kLogReplay) others_.push_back(i);
-    } else if (t.valid_at(start) &&
-               std::find(rules.others_types.begin(), rules.others_types.end(), t.type) != rules.others_types.end() &&
-               (t.position_m[start] - ego_p).norm() <= rules.others_radius_m) {
-      assignment_[i] = rules.others;
-      others_.push_back(i);
-    }
-  }
+  AgentAssignmentResult assigned = assign_agents(rules, s, start, config_.name);
+  assignment_ = std::move(assigned.controllers);
+  others_ = std::move(assigned.others);
   roles_.resize(n);
   replayed_.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -81,13 +65,7 @@ std::optional<int> SceneModel::find_track(AgentId id) const {
   return it->second;
 }
 
-std::vector<AgentId> SceneModel::simulated_at(int step) const {
-  std::vector<AgentId> ids;
-  for (std::size_t i = 0; i < replayed_.size(); ++i)
-    if (!replayed_[i] && scenario_.tracks[i].valid_at(step)) ids.push_back(scenario_.tracks[i].id);
-  std::sort(ids.begin(), ids.end());
-  return ids;
-}
+std::vector<AgentId> SceneModel::simulated_at(int step) const { return simulated_ids(scenario_, assignment_, step); }
 
 const std::vector<LoggedPath>& SceneModel::paths_from(int start_step) const {
   // Every step asks for its episode's paths: the config's start step (almost every episode)

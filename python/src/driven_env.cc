@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "env/agent_assignment.h"
 #include "env/core/error.h"
 #include "env/io/scenario_loader.h"
 #include "render/osmesa_renderer.h"
@@ -19,10 +20,18 @@ DrivenModel driven_model(EnvConfig config, const Scenario* scenario, const Contr
   if (!scenario) scenario = &loaded.emplace(load_scenario(config.scene));
   if (control.mode == ControlMode::kEgo && config.agents.ego.name == kLogReplay)
     config.agents.ego = ControllerSpec{kPython, {}, {}};
-  // The YAML's assignment decides which agents are simulated; a first model reads it off.
-  const std::shared_ptr<const SceneModel> assigned = SceneModel::compile(config, *scenario);
-  const std::vector<AgentId> simulated = assigned->simulated_at(config.start_step);
-  const AgentId ego = assigned->scenario().tracks[assigned->ego_index()].id;
+  // The YAML's assignment decides which agents are simulated: read off before the one compile.
+  std::optional<Scenario> with_ego;
+  if (scenario->ego_index < 0) {
+    choose_ego(with_ego.emplace(*scenario));
+    scenario = &*with_ego;
+  }
+  const int start = config.start_step;
+  if (start < 0 || start >= scenario->num_steps - 1)  // compile() says why; its message names the scene
+    return DrivenModel{SceneModel::compile(config, *scenario), {}};
+  const AgentAssignmentResult assigned = assign_agents(config.agents, *scenario, start, config.name);
+  const std::vector<AgentId> simulated = simulated_ids(*scenario, assigned.controllers, start);
+  const AgentId ego = scenario->ego().id;
   DrivenModel out;
   switch (control.mode) {
     case ControlMode::kAll:
@@ -35,10 +44,13 @@ DrivenModel driven_model(EnvConfig config, const Scenario* scenario, const Contr
       break;
     case ControlMode::kIds:
       for (AgentId id : control.ids) {
-        const int index = assigned->track_index(id);  // Error naming an id the scene does not have
+        const auto track = std::find_if(scenario->tracks.begin(), scenario->tracks.end(),
+                                        [&](const Track& t) { return t.id == id; });
+        if (track == scenario->tracks.end())
+          IMAPSIM_FAIL("unknown agent id ", id, " (scene ", scenario->name, ")");
         if (!std::binary_search(simulated.begin(), simulated.end(), id))
           IMAPSIM_FAIL(config.name, ": agent ", id, " is not simulated at the start step (controller '",
-                       assigned->assignment()[index].name,
+                       assigned.controllers[track - scenario->tracks.begin()].name,
                        "'); assign it a controller other than log_replay in the scenario");
         out.controlled.push_back(id);
       }
