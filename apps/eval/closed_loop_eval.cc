@@ -49,7 +49,7 @@ ClosedLoopReport run_closed_loop(const std::vector<Scenario>& scenes, const Clos
       const Scenario& s = env.scenario();
       const auto history = env.history();
       // Per controlled vehicle: collided / offroad at some step, displacement against the log.
-      long vehicles = 0, collided = 0, offroad = 0, scored = 0;
+      long vehicles = 0, collided = 0, offroad = 0, scored = 0, with_replayed = 0;
       double ade = 0.0, fde = 0.0;
       const int last = c.start_step + static_cast<int>(history.size()) - 1;
       for (int i = 0; i < static_cast<int>(s.tracks.size()); ++i) {
@@ -60,16 +60,18 @@ ClosedLoopReport run_closed_loop(const std::vector<Scenario>& scenes, const Clos
         // agents offroad at the first state do not count.
         const EnvState& first = history.front();
         auto offroad_at = [&](const EnvState& st) { return i < static_cast<int>(st.offroad.size()) && st.offroad[i]; };
-        bool hit = false, off = false;
+        bool hit = false, off = false, hit_replayed = false;
         for (const EnvState& st : history) {
           for (const auto& pair : st.collision_pairs) {
             if (pair.first != i && pair.second != i) continue;
-            hit = hit || std::find(first.collision_pairs.begin(), first.collision_pairs.end(), pair) ==
-                             first.collision_pairs.end();
+            if (std::find(first.collision_pairs.begin(), first.collision_pairs.end(), pair) != first.collision_pairs.end())
+              continue;
+            hit = true;
+            hit_replayed = hit_replayed || runner.roles()[pair.first == i ? pair.second : pair.first] == kLogReplay;
           }
           off = off || (offroad_at(st) && !offroad_at(first));
         }
-        collided += hit, offroad += off;
+        collided += hit, offroad += off, with_replayed += hit_replayed;
         if (!s.tracks[i].valid_at(c.start_step) || !s.tracks[i].valid_at(last)) continue;
         const auto [a, f] = displacement_errors(s, history, i);
         if (!std::isfinite(a) || !std::isfinite(f)) continue;
@@ -77,9 +79,11 @@ ClosedLoopReport run_closed_loop(const std::vector<Scenario>& scenes, const Clos
       }
       ++row.scenes;
       row.vehicles += vehicles, row.collided += collided, row.offroad += offroad, row.scored += scored;
+      row.collided_with_replayed += with_replayed;
       ade_sum += ade, fde_sum += fde;
       report.episodes.push_back({{"controller", name}, {"scene", s.name}, {"vehicles", vehicles},
-                                 {"collided", collided}, {"offroad", offroad}, {"scored", scored},
+                                 {"collided", collided}, {"collided_with_replayed", with_replayed},
+                                 {"offroad", offroad}, {"scored", scored},
                                  {"ade_m", scored ? ade / scored : 0.0}, {"fde_m", scored ? fde / scored : 0.0},
                                  {"wall_s", r.wall_s}});
     }
@@ -95,10 +99,11 @@ std::string format_closed_loop(const ClosedLoopReport& rep, const ClosedLoopConf
   o << "closed loop: " << rep.scenes_used << " of " << rep.scenes_read << " scenes have steps " << c.start_step
     << ".." << c.start_step + c.steps << "; the controller drives the ego and every vehicle within " << c.radius_m
     << " m, the rest replays the log; " << c.steps << " steps (" << c.steps / 10.0 << " s)\n";
-  o << "  controller            scenes  vehicles  collision  offroad   scored  ADE (m)  FDE (m)   wall s\n";
+  o << "  controller            scenes  vehicles  collision  (with replayed)  offroad   scored  ADE (m)  FDE (m)   wall s\n";
   for (const auto& r : rep.rows)
     o << "  " << std::left << std::setw(20) << r.controller << std::right << std::setw(8) << r.scenes << std::setw(10)
-      << r.vehicles << std::fixed << std::setprecision(3) << std::setw(11) << r.collision_rate() << std::setw(9)
+      << r.vehicles << std::fixed << std::setprecision(3) << std::setw(11) << r.collision_rate() << std::setw(17)
+      << r.replayed_collision_rate() << std::setw(9)
       << r.offroad_rate() << std::setw(9) << r.scored << std::setprecision(2) << std::setw(9) << r.ade_m
       << std::setw(9) << r.fde_m << std::setprecision(1) << std::setw(9) << r.wall_s << "\n";
   return o.str();
@@ -111,7 +116,8 @@ nlohmann::json closed_loop_json(const ClosedLoopReport& rep, const ClosedLoopCon
   j["rows"] = nlohmann::json::array();
   for (const auto& r : rep.rows)
     j["rows"].push_back({{"controller", r.controller}, {"scenes", r.scenes}, {"vehicles", r.vehicles},
-                         {"collision_rate", r.collision_rate()}, {"offroad_rate", r.offroad_rate()},
+                         {"collision_rate", r.collision_rate()},
+                         {"replayed_collision_rate", r.replayed_collision_rate()}, {"offroad_rate", r.offroad_rate()},
                          {"scored", r.scored}, {"ade_m", r.ade_m}, {"fde_m", r.fde_m}, {"wall_s", r.wall_s}});
   j["episodes"] = rep.episodes;
   return j;

@@ -30,11 +30,16 @@ struct ClosedLoopRow {
   int scenes = 0;
   long vehicles = 0;        // controlled vehicles, summed over scenes
   long collided = 0, offroad = 0;
+  // Of the collided, those with a log-replayed agent among their new collision partners: the
+  // replayed agents cannot react, so these are the collisions a controller can only avoid by
+  // driving like the log.
+  long collided_with_replayed = 0;
   long scored = 0;          // of them, valid in the log at the first and last step
   double ade_m = 0.0, fde_m = 0.0;  // means over the scored vehicles
   double wall_s = 0.0;
   double collision_rate() const { return vehicles ? static_cast<double>(collided) / vehicles : 0.0; }
   double offroad_rate() const { return vehicles ? static_cast<double>(offroad) / vehicles : 0.0; }
+  double replayed_collision_rate() const { return vehicles ? static_cast<double>(collided_with_replayed) / vehicles : 0.0; }
 };
 
 struct ClosedLoopReport {

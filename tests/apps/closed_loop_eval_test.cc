@@ -46,6 +46,7 @@ TEST(ClosedLoopEval, CountsCollisionsAndIdmAvoidsThem) {
   ASSERT_EQ(r.rows.size(), 2u);
   EXPECT_EQ(r.rows[0].controller, "constant_velocity");
   EXPECT_EQ(r.rows[0].collided, 2);
+  EXPECT_EQ(r.rows[0].collided_with_replayed, 0);  // with each other
   EXPECT_DOUBLE_EQ(r.rows[0].collision_rate(), 1.0);
   EXPECT_EQ(r.rows[1].controller, "idm");
   EXPECT_EQ(r.rows[1].collided, 0);
@@ -55,6 +56,18 @@ TEST(ClosedLoopEval, CountsCollisionsAndIdmAvoidsThem) {
   const auto j = closed_loop_json(r, config({"constant_velocity", "idm"}));
   EXPECT_EQ(j.at("rows").size(), 2u);
   EXPECT_EQ(j.at("rows")[0].at("collision_rate").get<double>(), 1.0);
+}
+
+TEST(ClosedLoopEval, SplitsOutCollisionsWithReplayedAgents) {
+  // A car 60 m behind the ego (beyond the 50 m radius: it replays its log) at 20 m/s runs into
+  // the ego at 10 m/s after about 5.5 s; constant velocity cannot avoid it, IDM cannot either.
+  std::vector<Scenario> scenes{scenario_with({straight_track(0, 0, 0, 10), straight_track(1, -60, 0, 20)})};
+  const auto r = run_closed_loop(scenes, config({"constant_velocity"}));
+  EXPECT_EQ(r.rows[0].vehicles, 1);
+  EXPECT_EQ(r.rows[0].collided, 1);
+  EXPECT_EQ(r.rows[0].collided_with_replayed, 1);
+  EXPECT_DOUBLE_EQ(r.rows[0].replayed_collision_rate(), 1.0);
+  EXPECT_EQ(closed_loop_json(r, config({"constant_velocity"})).at("rows")[0].at("replayed_collision_rate").get<double>(), 1.0);
 }
 
 TEST(ClosedLoopEval, SkipsShortScenesAndNeedsAModelForImap) {
