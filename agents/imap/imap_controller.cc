@@ -35,6 +35,7 @@ ImapControllerConfig config_from(const ControllerParams& p) {
   if (p.has("max_agents")) c.max_agents = p.get_int("max_agents", 16);
   if (p.has("agent_radius_m")) c.agent_radius_m = p.get("agent_radius_m", 50.0);
   c.reanchor_steps = p.get_int("reanchor_steps", c.reanchor_steps);
+  c.standstill_accel_mps2 = p.get("standstill_accel_mps2", c.standstill_accel_mps2);
   return c;
 }
 
@@ -79,6 +80,8 @@ ImapController::ImapController(const ImapControllerConfig& c) : config_(c) {
   if (max_agents_ < 1) IMAPSIM_FAIL("imap controller (", file, "): max_agents must be >= 1, got ", max_agents_);
   if (!(agent_radius_m_ >= 0.0))
     IMAPSIM_FAIL("imap controller (", file, "): agent_radius_m must be >= 0, got ", agent_radius_m_);
+  if (!(c.standstill_accel_mps2 >= 0.0))
+    IMAPSIM_FAIL("imap controller (", file, "): standstill_accel_mps2 must be >= 0 (0 = off), got ", c.standstill_accel_mps2);
   if (c.reanchor_steps < 0)
     IMAPSIM_FAIL("imap controller (", file, "): reanchor_steps must be >= 0 (0 = never), got ", c.reanchor_steps);
 }
@@ -215,6 +218,10 @@ void ImapController::act(const WorldView& world, std::span<const int> agents, st
     }
     const float* act = actions_.data_ptr<float>() + slot * learning::kActionDim;
     out[k] = Action{act[0], act[1]};
+    const double v = world.now().agents[i].speed_mps;
+    if (config_.standstill_accel_mps2 > 0.0 && v < ImapControllerConfig::kStandstillSpeedMps &&
+        act[0] < config_.standstill_accel_mps2 && world.scenario.tracks[i].type == AgentType::kVehicle)
+      out[k] = Action{-v / world.dynamics.dt_s, 0.0};
   }
 }
 

@@ -12,6 +12,8 @@
 //                   model's window, 50 m)
 //   reanchor_steps  frame re-anchoring period in steps (default 30, the training horizon;
 //                   0 = keep the first frame for the whole episode)
+//   standstill_accel_mps2  a vehicle below 0.2 m/s whose policy asks for less acceleration than
+//                   this stays stopped (default 0.5; 0 = the raw policy); see ImapControllerConfig
 //
 // Policy scene. At each anchor step t_a the controller builds a window as WindowDataset does for
 // training (learning/featurize.h: the same code): the frame centre is the scenario's ego when
@@ -71,6 +73,15 @@ struct ImapControllerConfig {
   std::optional<int> max_agents;         // default: model window
   std::optional<double> agent_radius_m;  // default: model window
   int reanchor_steps = 30;
+  // A controlled vehicle at a standstill (slower than kStandstillSpeedMps) whose policy asks for
+  // less than this acceleration is held: it brakes to 0 and does not turn. The paper's unicycle
+  // turns in place at speed 0, and the policy's small actions at a standstill otherwise creep and
+  // rotate parked cars over the 8 s closed loop into the cars beside them and across the kerb
+  // (on val, 50 of its 146 collisions were two parked policy-driven cars). A rule of the
+  // controller, not of the policy: training, the planners' IMAP predictor and the fast step run
+  // the raw policy. 0: off, the raw policy here too.
+  double standstill_accel_mps2 = 0.5;
+  static constexpr double kStandstillSpeedMps = 0.2;  // as IDM's parked speed
 };
 
 class ImapController final : public Controller {

@@ -22,6 +22,7 @@
 #include "env/env.h"
 #include "env/io/scenario_loader.h"
 #include "tests/support/expect_error.h"
+#include "tests/support/scene_builder.h"
 #include "tests/support/test_data.h"
 
 namespace imapsim::imap {
@@ -367,6 +368,56 @@ TEST(ImapController, EveryVariantDrivesAndReanchorCanBeOff) {
     EXPECT_EQ(e->controller->max_agents(), 4);
     EXPECT_EQ(e->controller->scene_agents().size(), std::max<std::size_t>(4, 1 + e->agents.size()));
   }
+}
+
+// Two cars parked 6 m apart on the synthetic road's right lane beside a moving ego; both driven
+// by the tiny random policy. Raw, its actions at a standstill turn them in place (the unicycle
+// allows it); with the standstill hold (the default) a parked car the policy does not ask to
+// drive off (>= 0.5 m/s^2) keeps its pose, and every held action is a stop without a turn.
+TEST(ImapController, HoldsParkedCarsUnlessThePolicyDrivesOff) {
+  using imapsim::testing::straight_track;
+  const Scenario scene = imapsim::testing::scenario_with(
+      {straight_track(0, 0, 3.7, 8.0), straight_track(1, 10, 0, 0.0), straight_track(2, 16, 0, 0.0)});
+  EnvConfig c = demo_config();
+  c.episode_steps = 40;
+  const auto run = [&](double hold) {
+    auto p = params(tiny_model());
+    p.set("standstill_accel_mps2", hold);
+    Env env(c, scene);
+    env.reset(0);
+    ImapController controller(p);
+    const std::vector<int> ours{1, 2};
+    controller.reset(env.view(), ours, 0);
+    std::vector<std::vector<Action>> actions;
+    std::vector<AgentState> start{env.state().agents[1], env.state().agents[2]};
+    bool drove_off = false;
+    for (int k = 0; k < 40 && !env.done(); ++k) {
+      std::vector<Action> out(2);
+      controller.act(env.view(), ours, out);
+      for (int j = 0; j < 2; ++j) {
+        const double v = env.state().agents[ours[j]].speed_mps;
+        if (hold > 0.0 && v < 0.2 && out[j].accel_mps2 < hold) {
+          EXPECT_EQ(out[j].yaw_rate_radps, 0.0);
+          EXPECT_DOUBLE_EQ(out[j].accel_mps2, -v / 0.1);
+        }
+        drove_off = drove_off || out[j].accel_mps2 >= 0.5;
+      }
+      env.step({{1, out[0]}, {2, out[1]}});
+    }
+    double moved = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      const AgentState& now = env.state().agents[ours[j]];
+      moved = std::max({moved, (now.position() - start[j].position()).norm(),
+                        std::abs(wrap_angle(now.heading_rad() - start[j].heading_rad()))});
+    }
+    return std::pair{moved, drove_off};
+  };
+  const auto [raw_moved, raw_drove] = run(0.0);
+  EXPECT_GT(raw_moved, 1e-3);  // the raw policy moves or turns a parked car
+  const auto [held_moved, held_drove] = run(0.5);
+  ASSERT_FALSE(held_drove);  // this tiny policy never asks to drive off here
+  EXPECT_EQ(held_moved, 0.0);
+  EXPECT_THROW(ImapController([] { auto p = params(tiny_model()); p.set("standstill_accel_mps2", -1.0); return p; }()), Error);
 }
 
 TEST(ImapController, TheEgoCanBeDrivenAndCentresTheFrame) {
