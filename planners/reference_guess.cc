@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <vector>
 
 #include "env/core/error.h"
+#include "planners/reference_path.h"
 
 namespace imapsim::planners {
 
@@ -14,15 +14,9 @@ namespace {
 // The point `ahead_m` beyond the projection of `p` on the polyline (past its end, along the
 // last segment).
 Vec2 look_ahead(const std::vector<Vec2>& line, Vec2 p, double ahead_m) {
-  std::size_t best = 0;
-  double best_d2 = std::numeric_limits<double>::infinity(), best_u = 0.0;
-  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
-    const Vec2 d = line[k + 1] - line[k];
-    const double len2 = d.dot(d);
-    const double u = len2 > 0.0 ? std::clamp((p - line[k]).dot(d) / len2, 0.0, 1.0) : 0.0;
-    const double d2 = (p - (line[k] + u * d)).dot(p - (line[k] + u * d));
-    if (d2 < best_d2) best_d2 = d2, best = k, best_u = u;
-  }
+  const Closest c = closest_on(line, p);
+  const std::size_t best = static_cast<std::size_t>(c.segment);
+  const double best_u = c.u;
   double left = ahead_m;
   Vec2 at = line[best] + best_u * (line[best + 1] - line[best]);
   for (std::size_t k = best; k + 1 < line.size(); ++k) {

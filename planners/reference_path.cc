@@ -17,24 +17,6 @@ void push_spaced(std::vector<Vec2>& out, Vec2 p, double spacing) {
   if (out.empty() || (p - out.back()).norm() >= spacing) out.push_back(p);
 }
 
-struct Closest {
-  int segment = 0;
-  double u = 0.0;
-  double distance = std::numeric_limits<double>::infinity();
-};
-
-Closest closest_on(std::span<const Vec2> line, Vec2 p) {
-  Closest best;
-  if (line.size() == 1) best.distance = (p - line[0]).norm();
-  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
-    const Vec2 a = line[k], d = line[k + 1] - a;
-    const double l2 = d.x * d.x + d.y * d.y;
-    const double u = l2 > 0 ? std::clamp(((p.x - a.x) * d.x + (p.y - a.y) * d.y) / l2, 0.0, 1.0) : 0.0;
-    const double dist = (p - (a + u * d)).norm();
-    if (dist < best.distance) best = {static_cast<int>(k), u, dist};
-  }
-  return best;
-}
 
 }  // namespace
 
@@ -89,6 +71,19 @@ std::vector<Vec2> logged_route(const Track& track, int from_step, double spacing
   if (out.size() < 2)
     IMAPSIM_FAIL("route reference: track ", track.id, " has fewer than two logged positions from step ", from_step);
   return out;
+}
+
+Closest closest_on(std::span<const Vec2> line, Vec2 p) {
+  Closest best;
+  if (line.size() == 1) best.distance = (p - line[0]).norm();
+  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+    const Vec2 a = line[k], d = line[k + 1] - a;
+    const double l2 = d.x * d.x + d.y * d.y;
+    const double u = l2 > 0 ? std::clamp(((p.x - a.x) * d.x + (p.y - a.y) * d.y) / l2, 0.0, 1.0) : 0.0;
+    const double dist = (p - (a + u * d)).norm();
+    if (dist < best.distance) best = {static_cast<int>(k), u, dist};
+  }
+  return best;
 }
 
 double heading_at(std::span<const Vec2> polyline, Vec2 p) {
