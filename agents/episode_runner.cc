@@ -36,10 +36,8 @@ EpisodeRunner::EpisodeRunner(Env& env, std::vector<int> external) : env_(env), e
   }
   std::map<std::string, int> group_of;  // key: name + params, so equal specs share a controller
   const int ego = env.ego_index();
-  roles_.resize(assignment.size());
   for (int i = 0; i < static_cast<int>(assignment.size()); ++i) {
     const ControllerSpec& spec = assignment[i];
-    roles_[i] = spec.name;
     if (env.replayed()[i] || std::binary_search(external_.begin(), external_.end(), i)) continue;
     std::string key = spec.name;
     for (const auto& [k, v] : spec.params) key += "|" + k + (v.is_string() ? "='" : "=") + v.to_string();
@@ -84,7 +82,7 @@ bool EpisodeRunner::step(const AgentMap<Action>& external_actions) {
   for (const auto& [id, action] : external_actions) {
     const int i = env_.track_index(id);  // Error naming an unknown id
     if (!std::binary_search(external_.begin(), external_.end(), i))
-      IMAPSIM_FAIL("step: agent ", id, " is driven by its controller '", roles_[i], "', not from outside");
+      IMAPSIM_FAIL("step: agent ", id, " is driven by its controller '", roles()[i], "', not from outside");
     actions[id] = action;  // Env::step checks liveness and finiteness, naming the agent
   }
   // Env::step checks the actions too, but only after the controllers below have acted (and

@@ -38,7 +38,7 @@ class EpisodeRunner {
   EpisodeResult run(std::uint64_t seed, int max_steps = -1, const std::function<void(Env&)>& on_step = {});
 
   // Controller name driving each track (as configured).
-  const std::vector<std::string>& roles() const { return roles_; }
+  const std::vector<std::string>& roles() const { return env_.model()->roles(); }
   // The last step's result, with each agent's controller stats in infos[id].extra (empty
   // before the first step).
   const StepResult& last_step() const { return last_; }
@@ -57,7 +57,6 @@ class EpisodeRunner {
   };
   Env& env_;
   std::vector<Group> groups_;
-  std::vector<std::string> roles_;
   std::vector<int> external_;  // ascending
   AgentMap<double> returns_;
   StepResult last_;

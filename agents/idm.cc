@@ -6,6 +6,7 @@
 
 #include "agents/registry.h"
 #include "env/core/error.h"
+#include "env/core/polyline.h"
 
 namespace imapsim {
 
@@ -106,22 +107,10 @@ struct Projection {
 // Closest point to p on segments [first, last] of a path given by pts and s.
 Projection project_segments(const std::vector<Vec2>& pts, const std::vector<double>& s, Vec2 p,
                             int first, int last) {
-  Projection best;
-  for (int k = first; k <= last; ++k) {
-    const auto uk = static_cast<std::size_t>(k);
-    const Vec2 a = pts[uk], d = pts[uk + 1] - a;
-    const double len2 = d.dot(d);
-    const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-    const Vec2 e = p - (a + u * d);
-    const double dist2 = e.dot(e);
-    if (dist2 < best.distance_m) {  // squared until the end
-      best.distance_m = dist2;
-      best.seg = k;
-      best.s = s[uk] + u * (s[uk + 1] - s[uk]);
-    }
-  }
-  best.distance_m = std::sqrt(best.distance_m);
-  return best;
+  const PolylinePoint c = closest_on_polyline(pts, p, first, last);
+  if (c.segment < 0 || pts.size() < 2) return {};
+  const auto k = static_cast<std::size_t>(c.segment);
+  return {c.segment, s[k] + c.u * (s[k + 1] - s[k]), c.distance_m};
 }
 }  // namespace
 

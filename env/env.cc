@@ -172,9 +172,10 @@ void Env::step(const AgentMap<Action>& actions, StepResult& out) {
   for (AgentId id : agents_)
     if (!actions.count(id)) IMAPSIM_FAIL("step: no action for live agent ", id);
 
-  actions_.assign(m.num_tracks(), Action{});
-  for (const auto& [id, a] : actions) actions_[m.track_index(id)] = a;
-  StepOutcome outcome = evaluate_step(m, history_.back(), actions_, *workspace_);
+  std::vector<Action>& requested = workspace_->requested;
+  requested.assign(m.num_tracks(), Action{});
+  for (const auto& [id, a] : actions) requested[m.track_index(id)] = a;
+  StepOutcome outcome = evaluate_step(m, history_.back(), requested, *workspace_);
   history_.push_back(std::move(outcome.next));
   ego_nearest_m_.push_back(ego_nearest_distance());
   update_lidar();
@@ -187,7 +188,7 @@ void Env::step(const AgentMap<Action>& actions, StepResult& out) {
   keep_only(out.terminated, agents_);
   keep_only(out.truncated, agents_);
   keep_only(out.infos, agents_);
-  std::vector<AgentId>& still_live = still_live_;
+  std::vector<AgentId>& still_live = workspace_->still_live;
   still_live.clear();
   for (AgentId id : agents_) {
     const int i = m.track_index(id);

@@ -141,10 +141,9 @@ class Env {
   std::shared_ptr<const SceneModel> model_;
   std::unique_ptr<StepWorkspace> workspace_;
   std::unique_ptr<FrameRenderer> renderer_;
-  std::vector<AgentId> possible_agents_, agents_, still_live_;
+  std::vector<AgentId> possible_agents_, agents_;
   std::vector<EnvState> history_;
   std::vector<double> ego_nearest_m_;
-  std::vector<Action> actions_;  // per track, this step's
   std::mt19937_64 rng_;
   std::uint64_t seed_ = 0;
   bool closed_ = false;

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "env/core/error.h"
+#include "env/core/polyline.h"
 
 namespace imapsim {
 
@@ -40,15 +41,11 @@ double LoggedPath::progress(Vec2 p, int& hint) const {
   // jumping to a far part of the path that passes nearby.
   const int segments = static_cast<int>(points_.size()) - 1;
   const int lo = std::max(0, hint - 10), hi = std::min(segments - 1, hint + 30);
-  double best_d = std::numeric_limits<double>::infinity(), best_arc = 0;
-  for (int i = lo; i <= hi; ++i) {
-    const Vec2 a = points_[i], d = points_[i + 1] - points_[i];
-    const double len2 = d.dot(d);
-    const double u = std::clamp((p - a).dot(d) / len2, 0.0, 1.0);
-    const double dist = (p - (a + u * d)).norm();
-    if (dist < best_d) best_d = dist, best_arc = arc_[i] + u * std::sqrt(len2), hint = i;
-  }
-  return best_arc;
+  const PolylinePoint c = closest_on_polyline(points_, p, lo, hi);
+  if (c.segment < 0 || hi < 0) return 0.0;
+  hint = c.segment;
+  const Vec2 d = points_[c.segment + 1] - points_[c.segment];
+  return arc_[c.segment] + c.u * std::sqrt(d.dot(d));
 }
 
 double LoggedPath::length_until(int step) const {

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <utility>
+
+#include "env/core/polyline.h"
 
 namespace imapsim {
 
@@ -30,33 +33,21 @@ void RoadGraph::index() {
 
 PolylineHit RoadGraph::project(int index, Vec2 p) const {
   const auto& pts = polylines_.at(static_cast<std::size_t>(index)).points_m;
-  PolylineHit best;
-  best.polyline = index;
-  best.distance_m = std::numeric_limits<double>::infinity();
-  if (pts.empty()) return best;
-  if (pts.size() == 1) {
-    best.segment = 0;
-    best.closest_m = pts[0];
-    best.distance_m = (p - pts[0]).norm();
-    return best;
-  }
+  const PolylinePoint c = closest_on_polyline(pts, p);
+  PolylineHit hit;
+  hit.polyline = index;
+  hit.segment = c.segment;
+  hit.distance_m = c.distance_m;
+  hit.closest_m = c.point;
+  if (pts.size() < 2 || c.segment < 0) return hit;
+  const auto segment_length = [&](std::size_t k) {
+    const Vec2 d = pts[k + 1] - pts[k];
+    return std::sqrt(d.dot(d));
+  };
   double along = 0.0;
-  for (std::size_t s = 0; s + 1 < pts.size(); ++s) {
-    const Vec2 a = pts[s], d = pts[s + 1] - pts[s];
-    const double len2 = d.dot(d);
-    const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-    const Vec2 c = a + u * d;
-    const double dist = (p - c).norm();
-    const double len = std::sqrt(len2);
-    if (dist < best.distance_m) {
-      best.distance_m = dist;
-      best.segment = static_cast<int>(s);
-      best.closest_m = c;
-      best.along_m = along + u * len;
-    }
-    along += len;
-  }
-  return best;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(c.segment); ++k) along += segment_length(k);
+  hit.along_m = along + c.u * segment_length(static_cast<std::size_t>(c.segment));
+  return hit;
 }
 
 std::optional<PolylineHit> RoadGraph::nearest(Vec2 p, RoadType type) const {

@@ -25,6 +25,8 @@ struct StepWorkspace {
   ObservationScratch observation;
   std::vector<OrientedBox> boxes;
   std::vector<Action> applied;
+  std::vector<Action> requested;   // Env::step: per track, the caller's actions before clipping
+  std::vector<AgentId> still_live;  // Env::step: the agents live after the step
   std::vector<float> ranges;
   std::vector<double> ranges_m;
 };

@@ -3,6 +3,7 @@
 #include "env/road_graph.h"
 #include "env/scenario.h"
 #include "learning/scene_tensors.h"
+#include "learning/segment_distances.h"
 #include "learning/torch_unicycle.h"
 
 namespace imapsim::learning {
@@ -125,20 +126,17 @@ namespace {
 std::pair<torch::Tensor, torch::Tensor> edge_distance(const torch::Tensor& xy, const torch::Tensor& a,
                                                       const torch::Tensor& b, const torch::Tensor& valid) {
   const long bs = xy.size(0), n = xy.size(1) * xy.size(2);
-  const auto p = xy.reshape({bs, n, 1, 2});
+  const auto q = xy.reshape({bs, n, 2});
   torch::Tensor nearest, near;
   {
     torch::NoGradGuard no_grad;
-    const auto pd = p.detach();
-    const auto ab = (b - a).unsqueeze(1), ap = pd - a.unsqueeze(1);        // [B, 1|n, S, 2]
-    const auto len2 = (ab * ab).sum(-1).clamp_min(1e-9);
-    const auto u = ((ap * ab).sum(-1) / len2).clamp(0.0, 1.0);               // [B, n, S]
-    const auto d2 = (ap - u.unsqueeze(-1) * ab).pow(2).sum(-1) + (1.0 - valid.unsqueeze(1)) * 1e12;
+    const auto segments = torch::cat({a, b}, -1).unsqueeze(1);                // [B, 1, S, 4]
+    const auto d2 = point_segment_sq_distances(q.detach(), segments) + (1.0 - valid.unsqueeze(1)) * 1e12;
     auto [best, idx] = d2.min(-1);                                           // [B, n]
     nearest = idx, near = (best < 9.0).to(xy.scalar_type());
   }
   const auto pick = [&](const torch::Tensor& t) { return t.gather(1, nearest.unsqueeze(-1).expand({bs, n, 2})); };
-  const auto pa = pick(a), pb = pick(b), q = p.squeeze(2);                   // [B, n, 2]
+  const auto pa = pick(a), pb = pick(b);                                     // [B, n, 2]
   const auto d = pb - pa;
   const auto len = d.pow(2).sum(-1).clamp_min(1e-9).sqrt();
   const auto cross = (q.select(-1, 0) - pa.select(-1, 0)) * d.select(-1, 1) -

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "env/core/error.h"
+#include "env/core/polyline.h"
 #include "planners/reference_path.h"
 
 namespace imapsim::planners {
@@ -14,7 +15,7 @@ namespace {
 // The point `ahead_m` beyond the projection of `p` on the polyline (past its end, along the
 // last segment).
 Vec2 look_ahead(const std::vector<Vec2>& line, Vec2 p, double ahead_m) {
-  const Closest c = closest_on(line, p);
+  const PolylinePoint c = closest_on_polyline(line, p);
   const std::size_t best = static_cast<std::size_t>(c.segment);
   const double best_u = c.u;
   double left = ahead_m;

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "env/core/error.h"
+#include "env/core/polyline.h"
 
 namespace imapsim::planners {
 
@@ -73,25 +74,12 @@ std::vector<Vec2> logged_route(const Track& track, int from_step, double spacing
   return out;
 }
 
-Closest closest_on(std::span<const Vec2> line, Vec2 p) {
-  Closest best;
-  if (line.size() == 1) best.distance = (p - line[0]).norm();
-  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
-    const Vec2 a = line[k], d = line[k + 1] - a;
-    const double l2 = d.x * d.x + d.y * d.y;
-    const double u = l2 > 0 ? std::clamp(((p.x - a.x) * d.x + (p.y - a.y) * d.y) / l2, 0.0, 1.0) : 0.0;
-    const double dist = (p - (a + u * d)).norm();
-    if (dist < best.distance) best = {static_cast<int>(k), u, dist};
-  }
-  return best;
-}
-
 double heading_at(std::span<const Vec2> polyline, Vec2 p) {
   IMAPSIM_CHECK(polyline.size() >= 2, "heading_at: a polyline needs two points");
-  const Closest c = closest_on(polyline, p);
+  const PolylinePoint c = closest_on_polyline(polyline, p);
   return angle_of(polyline[c.segment + 1] - polyline[c.segment]);
 }
 
-double distance_to(std::span<const Vec2> polyline, Vec2 p) { return closest_on(polyline, p).distance; }
+double distance_to(std::span<const Vec2> polyline, Vec2 p) { return closest_on_polyline(polyline, p).distance_m; }
 
 }  // namespace imapsim::planners

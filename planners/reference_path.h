@@ -3,7 +3,6 @@
 // forward through its successors, or the ego's logged route. The road graph of the JSON export
 // carries no lane connectivity, so successors are found geometrically (a lane that starts where
 // the current one ends, in nearly the same direction), which is how WOMD's lane pieces join.
-#include <limits>
 #include <span>
 #include <vector>
 
@@ -28,15 +27,6 @@ std::vector<Vec2> lane_chain(const RoadGraph& graph, Vec2 point, const LaneChain
 // The track's valid positions from `from_step` on (points closer than spacing_m to the previous
 // kept point are dropped). Throws Error when fewer than two points remain.
 std::vector<Vec2> logged_route(const Track& track, int from_step, double spacing_m = 1.0);
-
-// The point of the polyline closest to `p`: segment index, fraction along it and distance (the
-// first segment wins a tie).
-struct Closest {
-  int segment = 0;
-  double u = 0.0;
-  double distance = std::numeric_limits<double>::infinity();
-};
-Closest closest_on(std::span<const Vec2> polyline, Vec2 p);
 
 // Heading (rad) of the polyline's tangent at the point closest to `p`.
 double heading_at(std::span<const Vec2> polyline, Vec2 p);

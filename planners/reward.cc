@@ -1,6 +1,7 @@
 #include "planners/reward.h"
 
 #include "env/core/error.h"
+#include "learning/segment_distances.h"
 #include "planners/tensor_geometry.h"
 
 namespace imapsim::planners {
@@ -48,7 +49,7 @@ RewardTerms evaluate_reward(const RewardWeights& w, const RewardContext& ctx, co
   r.action = -(w.accel * act.select(-1, 0).pow(2) + w.yaw_rate * act.select(-1, 1).pow(2)).sum(1);
 
   if (w.lane != 0.0 && ctx.reference.defined()) {
-    r.lane = -w.lane * point_polyline_distance(ego_p, ctx.reference.to(opts)).sum(1);
+    r.lane = -w.lane * learning::point_polyline_distance(ego_p, ctx.reference.to(opts)).sum(1);
   } else {
     r.lane = zero;
   }
@@ -71,7 +72,7 @@ RewardTerms evaluate_reward(const RewardWeights& w, const RewardContext& ctx, co
       IMAPSIM_CHECK(ctx.road_edge_field.config().cap_m >= ego_r.item<double>(), "edge field cap ",
                     ctx.road_edge_field.config().cap_m, " m below the ego's cover radius ", ego_r.item<double>(), " m");
     const auto d = field ? ctx.road_edge_field.distance(ego_c)                            // [M, H, n]
-                         : point_segments_min_distance(ego_c, ctx.road_edges.to(opts));
+                         : learning::point_segments_min_distance(ego_c, ctx.road_edges.to(opts));
     const auto depth = torch::relu(ego_r - std::get<0>(d.min(-1)));  // [M, H]
     r.offroad = -w.offroad * depth.sum(1);
   } else {

@@ -5,19 +5,9 @@
 #include <vector>
 
 #include "env/core/error.h"
+#include "env/core/polyline.h"
 
 namespace imapsim::planners {
-namespace {
-
-double segment_distance(Vec2 p, Vec2 a, Vec2 b) {
-  const Vec2 d = b - a;
-  const double len2 = d.dot(d);
-  const double t = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * d)).norm();
-}
-
-}  // namespace
-
 torch::Tensor polyline_tensor(std::span<const Vec2> points, const Se2& frame, torch::Dtype dtype) {
   auto out = torch::empty({static_cast<long>(points.size()), 2}, torch::kFloat64);
   auto acc = out.accessor<double, 2>();
@@ -40,7 +30,7 @@ torch::Tensor road_edge_segments(const RoadGraph& graph, Vec2 centre, double rad
   for (int index : graph.of_type(RoadType::kRoadEdge)) {
     const auto& pts = graph.polylines()[static_cast<std::size_t>(index)].points_m;
     for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-      if (segment_distance(centre, pts[i], pts[i + 1]) > radius_m) continue;
+      if ((centre - closest_on_segment(centre, pts[i], pts[i + 1]).point).norm() > radius_m) continue;
       const Vec2 a = frame.apply(pts[i]), b = frame.apply(pts[i + 1]);
       flat.insert(flat.end(), {a.x, a.y, b.x, b.y});
     }

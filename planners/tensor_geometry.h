@@ -1,23 +1,10 @@
 #pragma once
-// Batched 2-D geometry on tensors for the planners' rewards: point-to-segment distances, a
-// circle cover of agent boxes and wrapped angle differences. Everything broadcasts over leading
+// Batched 2-D geometry on tensors for the planners' rewards: a circle cover of agent boxes and
+// wrapped angle differences (point-to-segment distances: learning/segment_distances.h). Everything broadcasts over leading
 // dimensions, so the M candidates x H steps of a CEM iteration are scored in a few tensor ops.
 #include <torch/torch.h>
 
 namespace imapsim::planners {
-
-// Distances from points [..., 2] to segments [S, 4] = (x0, y0, x1, y1) -> [..., S].
-// A zero-length segment is a point.
-torch::Tensor point_segment_distances(const torch::Tensor& points, const torch::Tensor& segments);
-// The minimum over the segments: [..., 2] x [S, 4] -> [...] (S >= 1).
-torch::Tensor point_segments_min_distance(const torch::Tensor& points, const torch::Tensor& segments);
-
-// Distances from points [..., 2] to a polyline [P, 2] (P >= 1) -> [...]: the minimum over its
-// segments (a single point when P == 1).
-torch::Tensor point_polyline_distance(const torch::Tensor& points, const torch::Tensor& polyline);
-
-// Consecutive points of a polyline [P, 2] as segments [max(P - 1, 1), 4].
-torch::Tensor polyline_segments(const torch::Tensor& polyline);
 
 // Circle cover of oriented boxes: kCoverCircles circles of equal radius, centred on the box's
 // long axis at -L/2 + L/(2n) (2j + 1), radius sqrt((L / 2n)^2 + (W / 2)^2), so that the union

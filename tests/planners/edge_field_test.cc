@@ -7,6 +7,7 @@
 #include "env/core/error.h"
 #include "planners/reward.h"
 #include "planners/road_tensors.h"
+#include "learning/segment_distances.h"
 #include "planners/tensor_geometry.h"
 
 namespace imapsim::planners {
@@ -30,7 +31,7 @@ TEST(EdgeField, MatchesExactDistancesWithinTheInterpolationBound) {
   const EdgeField field(edges(), 1.0, -1.0, c);
   torch::manual_seed(3);
   const auto pts = torch::rand({4000, 2}, torch::kFloat64) * 40.0 - 20.0;  // inside the grid
-  const auto exact = point_segments_min_distance(pts, edges()).clamp_max(c.cap_m);
+  const auto exact = learning::point_segments_min_distance(pts, edges()).clamp_max(c.cap_m);
   const auto approx = field.distance(pts);
   ASSERT_EQ(approx.sizes(), exact.sizes());
   // Bilinear interpolation of exact cell-centre values: never more than cell / sqrt(2) off
@@ -45,7 +46,7 @@ TEST(EdgeField, MatchesExactDistancesWithinTheInterpolationBound) {
   // On a cell centre the value is exact (to float rounding).
   const auto centre = torch::tensor({{1.0 - 30.0 + 0.2 * 150, -1.0 - 30.0 + 0.2 * 165}}, torch::kFloat64);
   EXPECT_NEAR(field.distance(centre)[0].item<double>(),
-              point_segments_min_distance(centre, edges()).clamp_max(3.0)[0].item<double>(), 1e-5);
+              learning::point_segments_min_distance(centre, edges()).clamp_max(3.0)[0].item<double>(), 1e-5);
 }
 
 TEST(EdgeField, OffroadTermAgreesWithExactSegments) {

@@ -8,6 +8,7 @@
 #include "planners/imap_predictor.h"
 #include "planners/log_replay_predictor.h"
 #include "planners/reference_guess.h"
+#include "learning/segment_distances.h"
 #include "planners/tensor_geometry.h"
 #include "planners/road_tensors.h"
 #include "tests/planners/planning_fixture.h"
@@ -130,7 +131,7 @@ TEST(IlfMpc, FollowsABendingReferenceFromAStraightStart) {
   const auto guess = reference_guess(problem.scene.ego_state0(), problem.reward.reference, 30, 8.7, c.mpc.cem.dynamics);
   EXPECT_GE(r.total_reward(), reward_of(c.mpc, problem, *cv, guess) - 1e-3);
   EXPECT_EQ(r.reward.offroad.item<float>(), 0.0f);
-  const auto off = point_polyline_distance(r.ego_states.narrow(1, 0, 2).unsqueeze(0), problem.reward.reference)[0];
+  const auto off = learning::point_polyline_distance(r.ego_states.narrow(1, 0, 2).unsqueeze(0), problem.reward.reference)[0];
   EXPECT_LT(off.max().item<float>(), 1.0f) << r.ego_states;
   EXPECT_GE(r.total_reward(), plan(false, false).total_reward());
   // keep_best_sample alone: the plan is never worse than the best candidate scored.

@@ -8,6 +8,7 @@
 #include "env/core/error.h"
 #include "planners/ego_rollout.h"
 #include "planners/road_tensors.h"
+#include "learning/segment_distances.h"
 #include "planners/tensor_geometry.h"
 
 namespace imapsim::planners {
@@ -37,7 +38,7 @@ TEST(ReferenceGuess, FollowsABendAtTheTargetSpeed) {
   EXPECT_LE(actions.select(1, 0).abs().max().item<double>(), d.max_accel_mps2);
   EXPECT_LE(actions.select(1, 1).abs().max().item<double>(), d.max_yaw_rate_radps);
   const auto states = rollout_ego(state(0, 0, 0, 6.0), actions.unsqueeze(0), d)[0];  // [50, 5]
-  const auto off = point_polyline_distance(states.narrow(1, 0, 2).unsqueeze(0), ref)[0];
+  const auto off = learning::point_polyline_distance(states.narrow(1, 0, 2).unsqueeze(0), ref)[0];
   EXPECT_LT(off.max().item<double>(), 0.5);                      // on the bend throughout
   EXPECT_GT(actions.select(1, 1).max().item<double>(), 0.1);      // it turned left
   EXPECT_NEAR(states[49][4].item<double>(), 8.0, 0.2);            // at the target speed

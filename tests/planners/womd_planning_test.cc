@@ -11,6 +11,7 @@
 #include "planners/imap_predictor.h"
 #include "planners/log_replay_predictor.h"
 #include "planners/road_tensors.h"
+#include "learning/segment_distances.h"
 #include "planners/tensor_geometry.h"
 #include "tests/planners/planning_fixture.h"
 #include "tests/support/test_data.h"
@@ -68,7 +69,7 @@ TEST(WomdPlanning, PlansAreFiniteInsideTheBoundsAndBeatStandingStill) {
   for (const auto& [problem, name, checks] : problems) {
     SCOPED_TRACE(name);
     // The ego's reference lane lies near it (the lane it drives on, in the ego frame).
-    EXPECT_LT(point_polyline_distance(torch::zeros({1, 2}), problem.reward.reference).item<float>(), 5.0f);
+    EXPECT_LT(learning::point_polyline_distance(torch::zeros({1, 2}), problem.reward.reference).item<float>(), 5.0f);
 
     IlfConfig c;
     c.mpc = real_mpc();

@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "env/core/error.h"
+#include "env/core/polyline.h"
 #include "env/io/plausible_bounds.h"
 
 namespace imapsim::commonroad {
@@ -45,25 +46,13 @@ struct Facing {
   int side = kLeft;
 };
 
-double distance_to(Vec2 p, const std::vector<Vec2>& line) {
-  double best2 = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < line.size(); ++i) {
-    const Vec2 a = line[i - 1], d = line[i] - a;
-    const double len2 = d.dot(d);
-    const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-    const Vec2 off = p - (a + u * d);
-    best2 = std::min(best2, off.dot(off));
-  }
-  return std::sqrt(best2);
-}
-
 // Two bounds are one line when every vertex of each lies on the other (within the tolerance):
 // neighbours often sample their shared bound with different vertices.
 bool same_line(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   for (const Vec2& p : a)
-    if (distance_to(p, b) > kSharedBoundToleranceM) return false;
+    if (closest_on_polyline(b, p).distance_m > kSharedBoundToleranceM) return false;
   for (const Vec2& p : b)
-    if (distance_to(p, a) > kSharedBoundToleranceM) return false;
+    if (closest_on_polyline(a, p).distance_m > kSharedBoundToleranceM) return false;
   return true;
 }
 

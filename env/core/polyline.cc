@@ -1,0 +1,34 @@
+#include "env/core/polyline.h"
+
+#include <algorithm>
+
+namespace imapsim {
+
+SegmentPoint closest_on_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 d = b - a;
+  const double len2 = d.dot(d);
+  const double u = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return {u, a + u * d};
+}
+
+PolylinePoint closest_on_polyline(std::span<const Vec2> points, Vec2 p, int first, int last) {
+  PolylinePoint best;
+  if (points.size() == 1) {
+    best.segment = 0;
+    best.point = points[0];
+    best.distance_m = (p - points[0]).norm();
+    return best;
+  }
+  const int segments = static_cast<int>(points.size()) - 1;
+  first = std::max(first, 0);
+  last = std::min(last, segments - 1);
+  for (int k = first; k <= last; ++k) {
+    const auto uk = static_cast<std::size_t>(k);
+    const SegmentPoint c = closest_on_segment(p, points[uk], points[uk + 1]);
+    const double dist = (p - c.point).norm();
+    if (dist < best.distance_m) best = {k, c.u, c.point, dist};
+  }
+  return best;
+}
+
+}  // namespace imapsim
