@@ -100,8 +100,10 @@ int run_prediction(const PredictionOptions& o) {
   // Windows whose map is spread over every agent, for the models trained that way (built when
   // the first such row needs them).
   std::optional<learning::WindowDataset> agents_map_data;
-  auto windows_for = [&](const eval::Predictor& p) -> const learning::WindowDataset& {
-    if (p.map_selection() == learning::MapSelection::kCentre) return data;
+  // (Only the map differs between the two sets: a model that reads none scores the same on both.)
+  auto windows_for = [&](const learning::Predictor& p) -> const learning::WindowDataset& {
+    const learning::WindowConfig* trained = p.trained_window();
+    if (!p.uses_map() || !trained || trained->map_selection == learning::MapSelection::kCentre) return data;
     if (!agents_map_data) {
       eval::PredictionEvalConfig c = config;
       c.window.map_selection = learning::MapSelection::kAgents;
@@ -127,9 +129,9 @@ int run_prediction(const PredictionOptions& o) {
     if (!wanted.empty() && !wanted.count(spec.key)) continue;
     eval::RowResult row;
     row.spec = spec;
-    std::unique_ptr<eval::Predictor> predictor;
-    if (spec.key == "cv") {
-      predictor = eval::make_constant_velocity_predictor();
+    std::shared_ptr<learning::Predictor> predictor;
+    if (spec.default_file.empty()) {
+      predictor = eval::make_row_predictor(spec);
     } else {
       row.file = files.at(spec.key);
       if (!fs::exists(row.file)) {
@@ -138,8 +140,7 @@ int run_prediction(const PredictionOptions& o) {
         report.rows.push_back(std::move(row));
         continue;
       }
-      predictor = spec.key.starts_with("sampp") ? eval::make_sampp_predictor(row.file)
-                                                : eval::make_imap_predictor(row.file);
+      predictor = eval::make_row_predictor(spec, row.file);
     }
     if (predictor->uses_map() && !report.data_has_map) row.note = "no map input";
     std::cerr << "predicting " << spec.label << " ..." << std::flush;

@@ -13,10 +13,10 @@
 
 #include <torch/torch.h>
 
-#include "planners/constant_velocity_predictor.h"
+#include "learning/baseline_predictors.h"
 #include "planners/ibr_mpc.h"
 #include "planners/ilf_mpc.h"
-#include "planners/imap_predictor.h"
+#include "agents/imap/imap_predictor.h"
 
 namespace {
 
@@ -115,7 +115,7 @@ void BM_IlfPlan(benchmark::State& state) {
   IlfConfig c;
   c.mpc = mpc_of(s);
   c.iterations = s.iterations;
-  IlfMpc planner(c, std::make_shared<ImapPredictor>(random_net()));
+  IlfMpc planner(c, std::make_shared<imap::ImapPredictor>(random_net()));
   run_plans(state, planner, synthetic_problem(8), s);
 }
 BENCHMARK(BM_IlfPlan)->Args({0, 1})->Args({0, 2})->Args({1, 1})->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
@@ -127,7 +127,7 @@ void BM_IbrPlan(benchmark::State& state) {
   c.mpc = mpc_of(s);
   c.outer_iterations = s.iterations;
   c.cem_iterations = 1;
-  IbrMpc planner(c, std::make_shared<ImapPredictor>(random_net()));
+  IbrMpc planner(c, std::make_shared<imap::ImapPredictor>(random_net()));
   run_plans(state, planner, synthetic_problem(8), s);
 }
 BENCHMARK(BM_IbrPlan)->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
@@ -140,7 +140,7 @@ void BM_CvMpcPlan(benchmark::State& state) {
   IlfConfig c;
   c.mpc = mpc_of(s);
   c.iterations = s.iterations;
-  IlfMpc planner(c, std::make_shared<ConstantVelocityPredictor>());
+  IlfMpc planner(c, std::make_shared<learning::ConstantVelocityPredictor>());
   run_plans(state, planner, synthetic_problem(8), s);
 }
 BENCHMARK(BM_CvMpcPlan)->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);

@@ -14,7 +14,7 @@ endforeach()
 
 imapsim_library(imapsim_learning
   SOURCES torch_unicycle.cc featurize.cc nlls.cc dataset.cc model_file.cc distributed.cc losses.cc
-          prediction_metrics.cc segment_distances.cc training_loop.cc
+          prediction_metrics.cc predictor.cc baseline_predictors.cc segment_distances.cc training_loop.cc
   PUBLIC_DEPS imapsim_env imapsim_env_core ${TORCH_LIBRARIES}
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 target_compile_options(imapsim_learning PUBLIC ${TORCH_CXX_FLAGS})

@@ -7,7 +7,7 @@
 
 namespace imapsim::planners {
 
-IbrMpc::IbrMpc(const IbrConfig& config, std::shared_ptr<Predictor> predictor)
+IbrMpc::IbrMpc(const IbrConfig& config, std::shared_ptr<learning::Predictor> predictor)
     : config_(config), predictor_(std::move(predictor)), cem_(config.mpc.cem, config.mpc.seed) {
   IMAPSIM_CHECK(predictor_ != nullptr, "IbrMpc needs a predictor");
   IMAPSIM_CHECK(config.outer_iterations >= 1 && config.cem_iterations >= 1, "IBR-MPC iterations ",
@@ -25,7 +25,7 @@ PlanResult IbrMpc::plan(const PlanningProblem& problem, const torch::Tensor& war
   detail::start_search(cem_, mpc, problem, warm_start, *predictor_);
   const auto s0 = problem.scene.ego_state0();
 
-  Prediction fixed;
+  learning::Prediction fixed;
   for (int outer = 0; outer < config_.outer_iterations; ++outer) {
     // A non-reactive prediction does not change with the plan: computed once.
     if (predictor_->reactive() || !fixed.states.defined()) {

@@ -23,16 +23,16 @@ struct IbrConfig {
 
 class IbrMpc final : public Planner {
  public:
-  IbrMpc(const IbrConfig& config, std::shared_ptr<Predictor> predictor);
+  IbrMpc(const IbrConfig& config, std::shared_ptr<learning::Predictor> predictor);
 
   std::string_view name() const override { return "ibr_mpc"; }
   const MpcConfig& config() const override { return config_.mpc; }
-  const Predictor& predictor() const { return *predictor_; }
+  const learning::Predictor& predictor() const { return *predictor_; }
   PlanResult plan(const PlanningProblem& problem, const torch::Tensor& warm_start = {}) override;
 
  private:
   IbrConfig config_;
-  std::shared_ptr<Predictor> predictor_;
+  std::shared_ptr<learning::Predictor> predictor_;
   Cem cem_;
 };
 

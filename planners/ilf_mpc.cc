@@ -7,7 +7,7 @@
 
 namespace imapsim::planners {
 
-IlfMpc::IlfMpc(const IlfConfig& config, std::shared_ptr<Predictor> predictor)
+IlfMpc::IlfMpc(const IlfConfig& config, std::shared_ptr<learning::Predictor> predictor)
     : config_(config), predictor_(std::move(predictor)), cem_(config.mpc.cem, config.mpc.seed) {
   IMAPSIM_CHECK(predictor_ != nullptr, "IlfMpc needs a predictor");
   IMAPSIM_CHECK(config.iterations >= 1, "ILF-MPC iterations ", config.iterations);
@@ -24,7 +24,7 @@ PlanResult IlfMpc::plan(const PlanningProblem& problem, const torch::Tensor& war
   detail::start_search(cem_, mpc, problem, warm_start, *predictor_);
   const auto s0 = problem.scene.ego_state0();
 
-  Prediction fixed;  // the non-reactive prediction, computed on first use
+  learning::Prediction fixed;  // the non-reactive prediction, computed on first use
   auto objective = [&](const torch::Tensor& samples) {
     const auto states = rollout_ego(s0, samples, mpc.cem.dynamics);
     if (predictor_->reactive()) return detail::score(mpc, problem, states, samples, predictor_->predict(states)).total;

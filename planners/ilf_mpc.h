@@ -21,16 +21,16 @@ struct IlfConfig {
 
 class IlfMpc final : public Planner {
  public:
-  IlfMpc(const IlfConfig& config, std::shared_ptr<Predictor> predictor);
+  IlfMpc(const IlfConfig& config, std::shared_ptr<learning::Predictor> predictor);
 
   std::string_view name() const override { return predictor_->reactive() ? "ilf_mpc" : "mpc"; }
   const MpcConfig& config() const override { return config_.mpc; }
-  const Predictor& predictor() const { return *predictor_; }
+  const learning::Predictor& predictor() const { return *predictor_; }
   PlanResult plan(const PlanningProblem& problem, const torch::Tensor& warm_start = {}) override;
 
  private:
   IlfConfig config_;
-  std::shared_ptr<Predictor> predictor_;
+  std::shared_ptr<learning::Predictor> predictor_;
   Cem cem_;
 };
 

@@ -39,7 +39,7 @@ torch::Tensor initial_mean(const torch::Tensor& warm, int horizon, const torch::
 }
 
 void start_search(Cem& cem, const MpcConfig& c, const PlanningProblem& p, const torch::Tensor& warm,
-                  Predictor& predictor) {
+                  learning::Predictor& predictor) {
   const auto opts = p.scene.scene.states.options();
   auto mean = initial_mean(warm, c.horizon, opts);
   if (c.reference_guess && p.reward.reference.defined() && p.reward.reference.size(0) >= 2) {
@@ -55,7 +55,7 @@ void start_search(Cem& cem, const MpcConfig& c, const PlanningProblem& p, const 
 }
 
 RewardTerms score(const MpcConfig& c, const PlanningProblem& p, const torch::Tensor& ego_states,
-                  const torch::Tensor& ego_actions, const Prediction& pred) {
+                  const torch::Tensor& ego_actions, const learning::Prediction& pred) {
   JointTrajectories j;
   j.ego_states = ego_states;
   j.ego_actions = ego_actions;
@@ -66,7 +66,7 @@ RewardTerms score(const MpcConfig& c, const PlanningProblem& p, const torch::Ten
   return evaluate_reward(c.weights, p.reward, j);
 }
 
-PlanResult finish(const MpcConfig& c, const PlanningProblem& p, Predictor& predictor, const torch::Tensor& actions,
+PlanResult finish(const MpcConfig& c, const PlanningProblem& p, learning::Predictor& predictor, const torch::Tensor& actions,
                   const Cem& cem) {
   // The candidates for the returned plan: the search's result and, with keep_best_sample, the
   // best sample it scored, rolled out together (one predictor call of 1 or 2 rows).
@@ -74,7 +74,7 @@ PlanResult finish(const MpcConfig& c, const PlanningProblem& p, Predictor& predi
   const auto candidates =
       with_best ? torch::stack({actions, cem.best_sample().to(actions.options())}) : actions.unsqueeze(0);
   const auto states = rollout_ego(p.scene.ego_state0(), candidates, c.cem.dynamics);
-  const Prediction pred = predictor.predict(states);
+  const learning::Prediction pred = predictor.predict(states);
   const RewardTerms terms = score(c, p, states, candidates, pred);
   // Ties keep the search's result.
   const long pick = with_best && terms.total[1].item<double>() > terms.total[0].item<double>() ? 1 : 0;

@@ -2,8 +2,8 @@
 // The planners' common interface, designed for a receding-horizon controller:
 //   PlanResult r = planner.plan(problem, warm_start);   // r.actions [H, 2]
 //   apply r.actions[0]; next warm start = shift_plan(r.actions, 1).
-// A planner owns a Predictor (how the others move given an ego plan) and a CEM; the problem
-// carries the world tensors of this step and the reward's scene context. Everything runs
+// A planner owns a Predictor (learning/predictor.h: how the others move given an ego plan) and a
+// CEM; the problem carries the world tensors of this step and the reward's scene context. Everything runs
 // without autograd (CEM is derivative-free, appendix D).
 #include <memory>
 #include <string_view>
@@ -12,13 +12,13 @@
 #include <torch/torch.h>
 
 #include "planners/cem.h"
-#include "planners/predictor.h"
+#include "learning/predictor.h"
 #include "planners/reward.h"
 
 namespace imapsim::planners {
 
 struct PlanningProblem {
-  PlanningScene scene;
+  learning::PredictionScene scene;
   RewardContext reward;
 };
 
@@ -44,7 +44,7 @@ struct PlanResult {
   torch::Tensor ego_states;  // [H, 5] the ego's states under `actions`, steps 1..H
   // The others for the returned plan ([1, A, H, 5], mask [1, A, H]): reacting to it when the
   // predictor is reactive (one more rollout after the search, as Algorithms 1 and 2 end).
-  Prediction prediction;
+  learning::Prediction prediction;
   RewardTerms reward;        // of the returned plan against `prediction`, each [1]
   CemRecord record;          // one entry per CEM iteration, in order
   torch::Tensor best_sample; // [H, 2] best candidate scored during the search
@@ -76,14 +76,14 @@ torch::Tensor initial_mean(const torch::Tensor& warm_start, int horizon, const t
 // the problem, the reference guess where that scores higher (one predictor call of 2 rows;
 // `predictor` must be prepared).
 void start_search(Cem& cem, const MpcConfig& config, const PlanningProblem& problem, const torch::Tensor& warm_start,
-                  Predictor& predictor);
+                  learning::Predictor& predictor);
 // Scores ego candidates (states, actions) against a prediction.
 RewardTerms score(const MpcConfig& config, const PlanningProblem& problem, const torch::Tensor& ego_states,
-                  const torch::Tensor& ego_actions, const Prediction& prediction);
+                  const torch::Tensor& ego_actions, const learning::Prediction& prediction);
 // Final rollout and reward of the plan: `actions` (the search's result) or, with
 // config.keep_best_sample, the CEM's best sample where that scores higher; plus the search
 // diagnostics.
-PlanResult finish(const MpcConfig& config, const PlanningProblem& problem, Predictor& predictor,
+PlanResult finish(const MpcConfig& config, const PlanningProblem& problem, learning::Predictor& predictor,
                   const torch::Tensor& actions, const Cem& cem);
 void check_problem(const PlanningProblem& problem);
 }  // namespace detail

@@ -142,13 +142,14 @@ void register_planner_controllers() {
 PlannerController::PlannerController(PlannerControllerConfig config) : config_(std::move(config)) {
   // Loaded once, at construction (so a missing model fails before the episode).
   predictor_kind_ = &planning_predictor(config_.predictor);
-  if (predictor_kind_->load) predictor_kind_->load(config_, models_);
+  predictor_dt_s_ = config_.mpc.cem.dynamics.dt_s;
+  predictor_ = make_planning_predictor(*predictor_kind_, config_, predictor_dt_s_);
 }
 
 std::unique_ptr<Planner> PlannerController::make_planner(std::uint64_t seed) const {
   MpcConfig mpc = config_.mpc;
   mpc.seed = seed;
-  return planning_algorithm(config_.algorithm).make(config_, mpc, predictor_kind_->make(models_, mpc));
+  return planning_algorithm(config_.algorithm).make(config_, mpc, predictor_);
 }
 
 void PlannerController::reset(const WorldView& world, std::span<const int> agents, std::uint64_t seed) {
@@ -158,11 +159,15 @@ void PlannerController::reset(const WorldView& world, std::span<const int> agent
                  agents.size(), " agents");
   ego_ = agents[0];
   config_.mpc.cem.dynamics = world.dynamics;
+  if (world.dynamics.dt_s != predictor_dt_s_) {
+    predictor_dt_s_ = world.dynamics.dt_s;
+    predictor_ = make_planning_predictor(*predictor_kind_, config_, predictor_dt_s_);
+  }
   SceneBuildOptions o;
   o.max_agents = config_.max_agents;
   o.agent_radius_m = config_.agent_radius_m;
   o.future_steps = std::max(config_.mpc.horizon, 30);
-  if (predictor_kind_->shape_scene) predictor_kind_->shape_scene(models_, config_, o);
+  shape_planning_scene(*predictor_kind_, *predictor_, config_, o);
   builder_ = std::make_unique<PlanningSceneBuilder>(sc, o);
   resolve_reference(config_.task, sc, ego_, world.now().step);
   planner_ = make_planner(seed);

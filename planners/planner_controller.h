@@ -93,7 +93,9 @@ class PlannerController final : public Controller {
 
   PlannerControllerConfig config_;
   const PredictorKind* predictor_kind_ = nullptr;  // planner_tables.h, by config_.predictor
-  PredictorModels models_;
+  // Built once (its model loaded at construction); rebuilt only for a scene with another step.
+  std::shared_ptr<learning::Predictor> predictor_;
+  double predictor_dt_s_ = 0.0;
   std::unique_ptr<Planner> planner_;
   std::unique_ptr<PlanningSceneBuilder> builder_;
   int ego_ = -1;

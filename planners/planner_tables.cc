@@ -1,28 +1,21 @@
 #include "planners/planner_tables.h"
 
-#include "agents/imap/imap_controller.h"
+#include <algorithm>
+#include <mutex>
+
+#include "agents/imap/imap_predictor.h"
+#include "agents/sampp/sampp_predictor.h"
 #include "env/core/error.h"
-#include "planners/constant_velocity_predictor.h"
 #include "planners/ibr_mpc.h"
 #include "planners/ilf_mpc.h"
-#include "planners/imap_predictor.h"
-#include "planners/log_replay_predictor.h"
 #include "planners/planner_controller.h"
-#include "planners/sampp_plan_predictor.h"
 
 namespace imapsim::planners {
 
 namespace {
 
-// The window of a trained network: its history and map budget.
-template <typename Window>
-void take_window(const Window& w, SceneBuildOptions& o) {
-  o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
-  o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m;
-}
-
 std::unique_ptr<Planner> make_ilf(const PlannerControllerConfig& config, const MpcConfig& mpc,
-                                  std::shared_ptr<Predictor> predictor) {
+                                  std::shared_ptr<learning::Predictor> predictor) {
   IlfConfig c;
   c.mpc = mpc;
   c.iterations = config.iterations;
@@ -30,7 +23,7 @@ std::unique_ptr<Planner> make_ilf(const PlannerControllerConfig& config, const M
 }
 
 std::unique_ptr<Planner> make_ibr(const PlannerControllerConfig& config, const MpcConfig& mpc,
-                                  std::shared_ptr<Predictor> predictor) {
+                                  std::shared_ptr<learning::Predictor> predictor) {
   IbrConfig c;
   c.mpc = mpc;
   c.outer_iterations = config.iterations;
@@ -51,36 +44,37 @@ const Kind& find_kind(const std::vector<Kind>& table, std::string_view name, con
 
 const std::vector<PredictorKind>& planning_predictors() {
   static const std::vector<PredictorKind> table = {
-      {"imap",
-       [](const PlannerControllerConfig& c, PredictorModels& m) { m.imap = imap::load_model_cached(c.model); },
-       [](const PredictorModels& m, const PlannerControllerConfig&, SceneBuildOptions& o) {
-         take_window(m.imap->window, o);
-         o.map_selection = m.imap->window.map_selection;
-       },
-       [](const PredictorModels& m, const MpcConfig&) -> std::shared_ptr<Predictor> {
-         return std::make_shared<ImapPredictor>(m.imap->net);
-       }},
-      {"constant_velocity", nullptr, nullptr,
-       [](const PredictorModels&, const MpcConfig& mpc) -> std::shared_ptr<Predictor> {
-         return std::make_shared<ConstantVelocityPredictor>(mpc.cem.dynamics.dt_s);
-       }},
-      {"log_replay", nullptr, nullptr,
-       [](const PredictorModels&, const MpcConfig&) -> std::shared_ptr<Predictor> {
-         return std::make_shared<LogReplayPredictor>();
-       }},
-      {"sampp_plan",
-       [](const PlannerControllerConfig& c, PredictorModels& m) {
-         m.sampp = std::make_shared<const sampp::LoadedSampp>(sampp::load_sampp(c.sampp_model));
-       },
-       [](const PredictorModels& m, const PlannerControllerConfig& c, SceneBuildOptions& o) {
-         take_window(m.sampp->window, o);
-         o.future_steps = std::max(c.mpc.horizon, m.sampp->config.horizon);
-       },
-       [](const PredictorModels& m, const MpcConfig& mpc) -> std::shared_ptr<Predictor> {
-         return std::make_shared<SamppPlanPredictor>(m.sampp->net, mpc.cem.dynamics.dt_s);
-       }},
+      {"imap", &PlannerControllerConfig::model},
+      {"constant_velocity"},
+      {"log_replay"},
+      {"sampp_plan", &PlannerControllerConfig::sampp_model, /*reads_plan_slots=*/true},
   };
   return table;
+}
+
+std::shared_ptr<learning::Predictor> make_planning_predictor(const PredictorKind& kind,
+                                                             const PlannerControllerConfig& config, double dt_s) {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    imap::register_imap_predictor();
+    sampp::register_sampp_predictors();
+  });
+  learning::PredictorOptions o;
+  if (kind.model) o.model_file = config.*kind.model;
+  o.dt_s = dt_s;
+  return learning::make_predictor(kind.name, o);
+}
+
+void shape_planning_scene(const PredictorKind& kind, const learning::Predictor& predictor,
+                          const PlannerControllerConfig& config, SceneBuildOptions& o) {
+  const learning::WindowConfig* w = predictor.trained_window();
+  if (!w) return;
+  o.history_steps = w->history_steps, o.max_polylines = w->max_polylines;
+  o.points_per_segment = w->points_per_segment, o.map_radius_m = w->map_radius_m;
+  if (kind.reads_plan_slots)
+    o.future_steps = std::max(config.mpc.horizon, w->horizon);
+  else
+    o.map_selection = w->map_selection;
 }
 
 const std::vector<AlgorithmKind>& planning_algorithms() {

@@ -1,15 +1,16 @@
 #pragma once
-// The planner controller's two lookup tables: the predictors (what each loads from the
-// controller's parameters, how it shapes the planning scene, how it is built) and the planning
-// algorithms (which predictors each accepts, how it is built). planner_controller.cc reads them
+// The planner controller's two lookup tables: the predictors (which model file each reads from
+// the controller's parameters and how it shapes the planning scene; they are built by name
+// through learning's predictor registry) and the planning algorithms (which predictors each
+// accepts, how it is built). planner_controller.cc reads them
 // instead of repeating a chain of name comparisons at every place a choice depends on them.
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "agents/imap/model_io.h"
-#include "agents/sampp/sampp.h"
+#include "learning/predictor.h"
 #include "planners/planner.h"
 #include "planners/planning_scene_builder.h"
 
@@ -17,26 +18,29 @@ namespace imapsim::planners {
 
 struct PlannerControllerConfig;
 
-// The model files a predictor loaded when its controller was built.
-struct PredictorModels {
-  std::shared_ptr<const imap::LoadedModel> imap;    // the imap predictor
-  std::shared_ptr<const sampp::LoadedSampp> sampp;  // the sampp_plan predictor
+struct PredictorKind {
+  std::string_view name;  // in learning's predictor registry (learning/predictor.h)
+  // The controller parameter naming its model file; null for the rule-based predictors.
+  std::filesystem::path PlannerControllerConfig::*model = nullptr;
+  // Whether it reads the ego's plan from the scene's future slots (SAMPP*(plan)): the planning
+  // scene then carries the model's whole horizon of them.
+  bool reads_plan_slots = false;
 };
 
-struct PredictorKind {
-  std::string_view name;
-  // Loads the files it needs (config.model, config.sampp_model) into `models`; may be null.
-  void (*load)(const PlannerControllerConfig& config, PredictorModels& models);
-  // Sets the planning scene's window to what its network was trained on; may be null.
-  void (*shape_scene)(const PredictorModels& models, const PlannerControllerConfig& config, SceneBuildOptions& o);
-  std::shared_ptr<Predictor> (*make)(const PredictorModels& models, const MpcConfig& mpc);
-};
+// The predictor a planner controller with this config plays against, built through the registry
+// (a missing or wrong model file fails here, naming it); dt_s is the scene's step.
+std::shared_ptr<learning::Predictor> make_planning_predictor(const PredictorKind& kind,
+                                                             const PlannerControllerConfig& config, double dt_s);
+// The planning scene's window as the predictor's network was trained on (history, map budget
+// and selection); unchanged for the rule-based ones.
+void shape_planning_scene(const PredictorKind& kind, const learning::Predictor& predictor,
+                          const PlannerControllerConfig& config, SceneBuildOptions& o);
 
 struct AlgorithmKind {
   std::string_view name;
   std::vector<std::string_view> predictors;  // accepted, the default first
   std::unique_ptr<Planner> (*make)(const PlannerControllerConfig& config, const MpcConfig& mpc,
-                                   std::shared_ptr<Predictor> predictor);
+                                   std::shared_ptr<learning::Predictor> predictor);
 };
 
 // Every algorithm and predictor, in the order the documentation lists them.

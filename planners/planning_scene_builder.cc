@@ -15,7 +15,7 @@ PlanningSceneBuilder::PlanningSceneBuilder(const Scenario& scenario, const Scene
 }
 
 
-PlanningScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
+learning::PredictionScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
   const Scenario& sc = *scenario_;
   const EnvState& now = world.now();
   const int n = static_cast<int>(sc.tracks.size());
@@ -35,7 +35,7 @@ PlanningScene PlanningSceneBuilder::build(const WorldView& world, int ego) {
 
   const long a = static_cast<long>(rows_.size());
   const long steps = o.history_steps + 1 + o.future_steps;
-  PlanningScene ps;
+  learning::PredictionScene ps;
   ps.current = o.history_steps;
   ps.history_steps = o.history_steps;
   ps.ego_index = 0;

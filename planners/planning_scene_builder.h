@@ -1,5 +1,5 @@
 #pragma once
-// Builds a planner's view of the world at one step (PlanningScene, predictor.h) from the Env's
+// Builds a planner's view of the world at one step (learning::PredictionScene, learning/predictor.h) from the Env's
 // WorldView: the ego-centred planning frame at its current (executed) state, the ego in row 0
 // and the nearest present agents within a radius, their 1 s of history (executed states after
 // the episode's start step, logged before it, as the imap controller reads them), their logged
@@ -10,7 +10,7 @@
 
 #include "learning/featurize.h"
 #include "env/world_view.h"
-#include "planners/predictor.h"
+#include "learning/predictor.h"
 
 namespace imapsim::planners {
 
@@ -31,7 +31,7 @@ class PlanningSceneBuilder {
   PlanningSceneBuilder(const Scenario& scenario, const SceneBuildOptions& options);
 
   // The scene of track `ego` (present at world.now()) at world.now().step.
-  PlanningScene build(const WorldView& world, int ego);
+  learning::PredictionScene build(const WorldView& world, int ego);
 
   const SceneBuildOptions& options() const { return options_; }
   // Of the last build(): track index of each A row (the ego first) and the planning frame.

@@ -18,7 +18,8 @@ set_source_files_properties(fast_step.cc PROPERTIES COMPILE_OPTIONS "${OpenMP_CX
 target_link_libraries(imapsim_imap PRIVATE ${BLAS_LIBRARIES} ${OpenMP_CXX_LIBRARIES})
 
 # The `imap` controller (imap_controller.cc): the policy in closed loop in the Env, registered with
-# the controller registry. Part of this library so that everything linking the policy (the app,
+# the controller registry; and the `imap` predictor (imap_predictor.cc), which shares its
+# once-per-process model cache. Part of this library so that everything linking the policy (the app,
 # benchmarks, tests) can register it without another target.
-target_sources(imapsim_imap PRIVATE imap_controller.cc)
+target_sources(imapsim_imap PRIVATE imap_controller.cc imap_predictor.cc)
 target_link_libraries(imapsim_imap PUBLIC imapsim_agents imapsim_env)

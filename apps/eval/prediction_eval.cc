@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "env/core/error.h"
+#include "learning/torch_unicycle.h"
 
 namespace imapsim::eval {
 
@@ -18,11 +19,12 @@ learning::WindowDataset evaluation_windows(std::vector<Scenario> scenes, const P
   return learning::WindowDataset(std::move(scenes), c.window, first, c.all_windows ? 60 : first, 1);
 }
 
-void evaluate_row(Predictor& predictor, const learning::WindowDataset& data, const PredictionEvalConfig& c,
+void evaluate_row(learning::Predictor& predictor, const learning::WindowDataset& data, const PredictionEvalConfig& c,
                   RowResult& row) {
   const auto start = std::chrono::steady_clock::now();
   row.sums.assign(data.num_scenes(), SceneSums{});
   const int current = c.window.history_steps;
+  const learning::WindowConfig* trained = predictor.trained_window();
   for (std::size_t first = 0; first < data.size(); first += c.batch_size) {
     const std::size_t n = std::min<std::size_t>(c.batch_size, data.size() - first);
     std::vector<std::size_t> idx(n);
@@ -38,7 +40,12 @@ void evaluate_row(Predictor& predictor, const learning::WindowDataset& data, con
       for (std::size_t ai = 0; ai < tracks.size() && static_cast<long>(ai) < agents; ++ai)
         on_lane[i * agents + ai] = ends_on_lane(data.scene(w.scene), tracks[ai], w.t0 + c.window.horizon, c.selection);
     }
-    const auto pred = predictor.predict(batch, current, c.window.horizon);
+    learning::PredictionScene scene;
+    scene.scene = batch;
+    scene.current = current;
+    scene.history_steps = trained ? trained->history_steps : c.window.history_steps;
+    predictor.prepare(scene, c.window.horizon);
+    const auto pred = predictor.predict_all().states.narrow(-1, learning::kX, 2);
     accumulate_errors(batch, pred, current, scene_of_row, c.selection, row.sums, on_lane);
   }
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -47,7 +47,7 @@ struct PredictionReport {
 learning::WindowDataset evaluation_windows(std::vector<Scenario> scenes, const PredictionEvalConfig& config);
 
 // Runs `predictor` on every window of `data` and fills row.sums (one entry per scene).
-void evaluate_row(Predictor& predictor, const learning::WindowDataset& data, const PredictionEvalConfig& config,
+void evaluate_row(learning::Predictor& predictor, const learning::WindowDataset& data, const PredictionEvalConfig& config,
                   RowResult& row);
 
 // The table as text: means, 95% intervals of the others columns, and paired intervals of each

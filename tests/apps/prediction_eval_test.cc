@@ -137,8 +137,12 @@ TEST(PredictionMetrics, EndsOnLaneMeansWithinTheCoverageOfALaneCentreLine) {
 
 TEST(Predictors, ConstantVelocityIsExactOnStraightConstantSpeedMotion) {
   const auto s = straight_scene();
-  auto cv = make_constant_velocity_predictor();
-  const auto pred = cv->predict(s, kCurrent, kHorizon);
+  auto cv = make_row_predictor(table_rows().front());
+  learning::PredictionScene scene;
+  scene.scene = s;
+  scene.current = kCurrent;
+  cv->prepare(scene, kHorizon);
+  const auto pred = cv->predict_all().states.narrow(-1, learning::kX, 2);
   EXPECT_LT((pred - logged_future(s)).abs().max().item<float>(), 1e-4);
 }
 
@@ -190,9 +194,11 @@ TEST(PredictionEval, RowsOnRealScenesShareTheSelection) {
   RowResult cv_row, imap_row;
   cv_row.spec = table_rows().front();
   imap_row.spec = table_rows().back();
-  auto cv = make_constant_velocity_predictor();
-  auto policy = make_imap_predictor(file);
+  auto cv = make_row_predictor(table_rows().front());
+  auto policy = make_row_predictor(table_rows().back(), file);
   EXPECT_TRUE(policy->uses_map());
+  EXPECT_EQ(policy->name(), "imap");
+  EXPECT_THROW(make_row_predictor(table_rows()[1], file), Error) << "an IMAP file is no SAMPP model";
   evaluate_row(*cv, data, config, cv_row);
   evaluate_row(*policy, data, config, imap_row);
   cv_row.available = imap_row.available = true;

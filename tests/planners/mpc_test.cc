@@ -1,12 +1,11 @@
 #include <gtest/gtest.h>
 
 #include "env/core/error.h"
-#include "planners/constant_velocity_predictor.h"
+#include "learning/baseline_predictors.h"
 #include "planners/ego_rollout.h"
 #include "planners/ibr_mpc.h"
 #include "planners/ilf_mpc.h"
-#include "planners/imap_predictor.h"
-#include "planners/log_replay_predictor.h"
+#include "agents/imap/imap_predictor.h"
 #include "planners/reference_guess.h"
 #include "learning/segment_distances.h"
 #include "planners/tensor_geometry.h"
@@ -46,7 +45,7 @@ MpcConfig small_mpc(int horizon) {
   return c;
 }
 
-double reward_of(const MpcConfig& c, const PlanningProblem& p, Predictor& pred, const torch::Tensor& actions) {
+double reward_of(const MpcConfig& c, const PlanningProblem& p, learning::Predictor& pred, const torch::Tensor& actions) {
   pred.prepare(p.scene, c.horizon);
   const auto states = rollout_ego(p.scene.ego_state0(), actions.unsqueeze(0), c.cem.dynamics);
   return detail::score(c, p, states, actions.unsqueeze(0), pred.predict(states)).total.item<double>();
@@ -63,7 +62,7 @@ TEST(IlfMpc, ChangesLaneWithConstantVelocityPredictions) {
   IlfConfig c;
   c.mpc = small_mpc(30);
   c.iterations = 20;
-  auto cv = std::make_shared<ConstantVelocityPredictor>();
+  auto cv = std::make_shared<learning::ConstantVelocityPredictor>();
   IlfMpc planner(c, cv);
   EXPECT_EQ(planner.name(), "mpc");  // non-reactive: the baseline
   const auto r = planner.plan(problem);
@@ -121,7 +120,7 @@ TEST(IlfMpc, FollowsABendingReferenceFromAStraightStart) {
   c.mpc.weights.speed = 0.02, c.mpc.weights.target_speed_mps = 8.7;
   c.mpc.cem.include_mean = true;
   c.iterations = 10;
-  auto cv = std::make_shared<ConstantVelocityPredictor>();
+  auto cv = std::make_shared<learning::ConstantVelocityPredictor>();
   const auto plan = [&](bool guess, bool keep_best) {
     IlfConfig k = c;
     k.mpc.reference_guess = guess, k.mpc.keep_best_sample = keep_best;
@@ -145,7 +144,7 @@ TEST(IlfMpc, DeterministicForASeed) {
   IlfConfig c;
   c.mpc = small_mpc(20);
   c.iterations = 3;
-  auto cv = std::make_shared<ConstantVelocityPredictor>();
+  auto cv = std::make_shared<learning::ConstantVelocityPredictor>();
   const auto a = IlfMpc(c, cv).plan(problem).actions;
   const auto b = IlfMpc(c, cv).plan(problem).actions;
   c.mpc.seed = 8;
@@ -175,7 +174,7 @@ TEST(IlfMpc, BrakesOrSwervesForASlowCarAhead) {
   c.mpc.weights.proximity = 0.0;
   c.mpc.weights.speed = 0.05, c.mpc.weights.target_speed_mps = 10.0;
   c.iterations = 12;
-  auto cv = std::make_shared<ConstantVelocityPredictor>();
+  auto cv = std::make_shared<learning::ConstantVelocityPredictor>();
   const auto r = IlfMpc(c, cv).plan(p);
   // Keeping the speed (zero actions) collides; the plan does not.
   cv->prepare(p.scene, 35);
@@ -191,7 +190,7 @@ TEST(IbrMpc, EqualsIlfWithANonReactivePredictor) {
   // iteration is Algorithm 1: same samples, same objective, same plan.
   torch::set_num_threads(1);
   const auto problem = lane_change_problem();
-  auto log = std::make_shared<LogReplayPredictor>();
+  auto log = std::make_shared<learning::LogReplayPredictor>();
   IlfConfig ilf;
   ilf.mpc = small_mpc(25);
   ilf.iterations = 6;
@@ -213,7 +212,7 @@ TEST(IbrMpc, ChangesLaneWithConstantVelocityPredictions) {
   c.mpc = small_mpc(30);
   c.outer_iterations = 10;
   c.cem_iterations = 2;
-  auto cv = std::make_shared<ConstantVelocityPredictor>();
+  auto cv = std::make_shared<learning::ConstantVelocityPredictor>();
   const auto r = IbrMpc(c, cv).plan(problem);
   expect_inside_bounds(r.actions, c.mpc.cem.dynamics);
   EXPECT_EQ(r.record.iterations.size(), 20u);
@@ -229,7 +228,7 @@ TEST(IlfMpc, RollsTheImapPolicyOutForEveryCandidate) {
   c.mpc = small_mpc(15);
   c.mpc.cem.samples = 16, c.mpc.cem.elites = 4;
   c.iterations = 4;
-  auto imap_pred = std::make_shared<ImapPredictor>(net);
+  auto imap_pred = std::make_shared<imap::ImapPredictor>(net);
   IlfMpc planner(c, imap_pred);
   EXPECT_EQ(planner.name(), "ilf_mpc");
   const auto r = planner.plan(problem);
@@ -248,7 +247,7 @@ TEST(IlfMpc, RollsTheImapPolicyOutForEveryCandidate) {
   o.forced_states[0][0] = rollout_ego(problem.scene.ego_state0(), r.actions.unsqueeze(0), c.mpc.cem.dynamics)[0];
   EXPECT_TRUE(torch::allclose(r.prediction.states, imap::rollout(net, enc, o).states, 1e-5, 1e-5));
   // Deterministic for a seed with the policy in the loop, too.
-  EXPECT_TRUE(torch::equal(IlfMpc(c, std::make_shared<ImapPredictor>(net)).plan(problem).actions, r.actions));
+  EXPECT_TRUE(torch::equal(IlfMpc(c, std::make_shared<imap::ImapPredictor>(net)).plan(problem).actions, r.actions));
 }
 
 TEST(IbrMpc, OneSingleRowRolloutPerOuterIteration) {
@@ -260,7 +259,7 @@ TEST(IbrMpc, OneSingleRowRolloutPerOuterIteration) {
   c.mpc.cem.samples = 16, c.mpc.cem.elites = 4;
   c.outer_iterations = 4;
   c.cem_iterations = 2;
-  const auto r = IbrMpc(c, std::make_shared<ImapPredictor>(net)).plan(problem);
+  const auto r = IbrMpc(c, std::make_shared<imap::ImapPredictor>(net)).plan(problem);
   expect_inside_bounds(r.actions, c.mpc.cem.dynamics);
   // One row per outer iteration, plus the start's and the result's two rows.
   EXPECT_EQ(r.predictor_calls, 6);
@@ -280,7 +279,7 @@ TEST(Planner, WarmStartAndShift) {
   c.mpc = small_mpc(20);
   c.iterations = 2;
   c.mpc.cem.include_mean = true;  // the warm start is scored
-  auto cv = std::make_shared<ConstantVelocityPredictor>();
+  auto cv = std::make_shared<learning::ConstantVelocityPredictor>();
   IlfMpc planner(c, cv);
   const auto first = planner.plan(problem);
   const auto second = planner.plan(problem, first.actions);

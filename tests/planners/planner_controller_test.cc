@@ -18,8 +18,8 @@
 #include "env/io/scenario_loader.h"
 #include "env/scene_model.h"
 #include "planners/ego_rollout.h"
-#include "planners/imap_predictor.h"
-#include "planners/sampp_plan_predictor.h"
+#include "agents/imap/imap_predictor.h"
+#include "agents/sampp/sampp_predictor.h"
 #include "tests/planners/planning_fixture.h"
 #include "tests/support/expect_error.h"
 #include "tests/support/test_data.h"
@@ -280,7 +280,7 @@ TEST(PlannerController, ImapPredictionOfAFixedPlanEqualsTheImapControllerInTheEn
   o.max_polylines = loaded->window.max_polylines, o.points_per_segment = loaded->window.points_per_segment;
   o.map_radius_m = loaded->window.map_radius_m;
   PlanningSceneBuilder builder(env.scenario(), o);
-  const PlanningScene ps = builder.build(env.view(), ego);
+  const learning::PredictionScene ps = builder.build(env.view(), ego);
 
   // The world: the imap controller drives every other agent within 50 m (the same agents).
   std::vector<int> others;
@@ -301,7 +301,7 @@ TEST(PlannerController, ImapPredictionOfAFixedPlanEqualsTheImapControllerInTheEn
   auto plan = torch::zeros({kH, 2});
   plan.select(1, 0).fill_(-1.0);
   plan.select(1, 1).fill_(0.05);
-  ImapPredictor predictor(loaded->net);
+  imap::ImapPredictor predictor(loaded->net);
   predictor.prepare(ps, kH);
   const auto ego_states = rollout_ego(ps.ego_state0(), plan.unsqueeze(0), env.config().dynamics);
   const auto pred = predictor.predict(ego_states);
@@ -351,12 +351,12 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
   o.history_steps = w.history_steps, o.max_polylines = w.max_polylines;
   o.points_per_segment = w.points_per_segment, o.map_radius_m = w.map_radius_m, o.map_selection = w.map_selection;
   PlanningSceneBuilder builder(env.scenario(), o);
-  const PlanningScene ps = builder.build(env.view(), env.ego_index());
+  const learning::PredictionScene ps = builder.build(env.view(), env.ego_index());
   auto plans = torch::zeros({2, 30, 2});
   plans[0].select(1, 0).fill_(-4.0);
   plans[1].select(1, 0).fill_(2.0);
   const auto ego = rollout_ego(ps.ego_state0(), plans, env.config().dynamics);
-  ImapPredictor predictor(loaded->net);
+  imap::ImapPredictor predictor(loaded->net);
   predictor.prepare(ps, 30);
   const auto p = predictor.predict(ego);
   // Rows behind the ego (x < 0 in the planning frame) within 30 m.
@@ -374,7 +374,7 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
   EXPECT_GT(largest, 0.2);
 }
 
-TEST(SamppPlanPredictor, DependsOnThePlanAndMasksTheEgo) {
+TEST(SamppPredictor, DependsOnThePlanAndMasksTheEgo) {
   torch::set_num_threads(1);
   torch::manual_seed(2);
   sampp::SamppConfig c;
@@ -382,7 +382,7 @@ TEST(SamppPlanPredictor, DependsOnThePlanAndMasksTheEgo) {
   c.embed = 8, c.hidden = 16, c.heads = 2;
   sampp::SamppNet net(c);
   const auto ps = testing::planning_scene(testing::lane_change_scene(), 50, 6);
-  SamppPlanPredictor pred(net);
+  sampp::SamppPredictor pred(net);
   pred.prepare(ps, 40);  // past the model's 3 s: constant velocity
   auto plans = torch::zeros({2, 40, 2});
   plans[1].select(1, 0).fill_(-4.0);
@@ -398,10 +398,24 @@ TEST(SamppPlanPredictor, DependsOnThePlanAndMasksTheEgo) {
   // Headings stay unit vectors.
   const auto u = p.states.narrow(-1, 2, 2).norm(2, -1);
   EXPECT_LT((u.narrow(1, 1, 3) - 1.0).abs().max().item<float>(), 1e-4f);
-  // The plain variant is refused.
+  // Without a plan, the scene's own future slots are the plan: predict_all of the same scene
+  // with the braking plan written into them gives the same others.
+  auto scene = ps;
+  scene.scene.states = ps.scene.states.clone();
+  scene.scene.states[0][0].narrow(0, ps.current + 1, 30).copy_(states[1].narrow(0, 0, 30));
+  pred.prepare(scene, 40);
+  const auto all = pred.predict_all();
+  ASSERT_EQ(all.states.sizes(), (std::vector<long>{1, 6, 40, 5}));
+  EXPECT_TRUE(torch::allclose(all.states[0][1], p.states[1][1], 1e-5, 1e-5));
+  EXPECT_EQ(all.mask[0][0].sum().item<float>(), 40.0f);  // the ego is predicted too
+  // The plain variant predicts from the history alone, and refuses to plan.
   sampp::SamppConfig plain = c;
   plain.variant = sampp::SamppVariant::kPlain;
-  EXPECT_NE(error_of([&] { SamppPlanPredictor bad{sampp::SamppNet(plain)}; }).find("plan variant"), std::string::npos);
+  sampp::SamppPredictor bad{sampp::SamppNet(plain)};
+  EXPECT_FALSE(bad.reactive());
+  bad.prepare(ps, 40);
+  EXPECT_EQ(bad.predict_all().states.sizes(), (std::vector<long>{1, 6, 40, 5}));
+  EXPECT_NE(error_of([&] { bad.predict(states); }).find("plan variant"), std::string::npos);
 }
 
 }  // namespace

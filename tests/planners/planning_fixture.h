@@ -8,7 +8,7 @@
 
 #include "learning/dataset.h"
 #include "agents/imap/imap_model.h"
-#include "planners/predictor.h"
+#include "learning/predictor.h"
 #include "tests/support/scene_builder.h"
 
 namespace imapsim::planners::testing {
@@ -27,7 +27,7 @@ inline Scenario lane_change_scene() {
 
 // max_agents above the scene's 4 pads the A axis with absent agents (valid 0), as windows of
 // real scenes with few agents are padded.
-inline PlanningScene planning_scene(const Scenario& s, int log_horizon = 50, int max_agents = 4) {
+inline learning::PredictionScene planning_scene(const Scenario& s, int log_horizon = 50, int max_agents = 4) {
   learning::WindowConfig wc;
   wc.history_steps = 10;
   wc.horizon = log_horizon;
@@ -35,7 +35,7 @@ inline PlanningScene planning_scene(const Scenario& s, int log_horizon = 50, int
   wc.max_polylines = 16;
   learning::WindowDataset data({s}, wc, 10, 10);
   const std::vector<std::size_t> first{0};
-  PlanningScene ps;
+  learning::PredictionScene ps;
   ps.scene = data.batch(first);
   ps.current = 10;
   ps.history_steps = 10;

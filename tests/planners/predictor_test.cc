@@ -2,10 +2,9 @@
 
 #include "learning/torch_unicycle.h"
 #include "env/core/error.h"
-#include "planners/constant_velocity_predictor.h"
+#include "learning/baseline_predictors.h"
 #include "planners/ego_rollout.h"
-#include "planners/imap_predictor.h"
-#include "planners/log_replay_predictor.h"
+#include "agents/imap/imap_predictor.h"
 #include "tests/planners/planning_fixture.h"
 
 namespace imapsim::planners {
@@ -16,7 +15,7 @@ using testing::planning_scene;
 using testing::random_net;
 
 // Ego candidates [M, H, 5]: constant accelerations and yaw rates from the scene's ego state.
-torch::Tensor ego_candidates(const PlanningScene& ps, const std::vector<std::pair<double, double>>& actions, int h) {
+torch::Tensor ego_candidates(const learning::PredictionScene& ps, const std::vector<std::pair<double, double>>& actions, int h) {
   std::vector<torch::Tensor> rows;
   for (auto [a, r] : actions) rows.push_back(torch::tensor({a, r}, torch::kFloat32).expand({h, 2}));
   return rollout_ego(ps.ego_state0(), torch::stack(rows), DynamicsConfig{});
@@ -44,7 +43,7 @@ TEST(ImapPredictor, EqualsEncodeHistoryPlusRolloutWithTheEgoForced) {
   const auto ps = planning_scene(lane_change_scene());
   const int h = 20;
   const auto ego = ego_candidates(ps, {{0.0, 0.0}, {-3.0, 0.1}, {2.0, -0.2}}, h);
-  ImapPredictor pred(net);
+  imap::ImapPredictor pred(net);
   pred.prepare(ps, h);
   const auto p = pred.predict(ego);
   ASSERT_EQ(p.states.sizes(), (std::vector<long>{3, 4, h, 5}));
@@ -82,7 +81,7 @@ TEST(ImapPredictor, OthersReactToTheEgoPlanConstantVelocityDoesNot) {
   const int h = 20;
   // Brake hard vs. speed up and move left towards agent 1 (10 m behind in the left lane).
   const auto ego = ego_candidates(ps, {{-5.0, 0.0}, {3.0, 0.3}}, h);
-  ImapPredictor imap_pred(net);
+  imap::ImapPredictor imap_pred(net);
   imap_pred.prepare(ps, h);
   const auto p = imap_pred.predict(ego);
   const auto near = p.states.select(1, 1);  // agent 1, [2, H, 5]
@@ -95,12 +94,12 @@ TEST(ImapPredictor, OthersReactToTheEgoPlanConstantVelocityDoesNot) {
   const auto dpos = (near[0].narrow(-1, 0, 2) - near[1].narrow(-1, 0, 2)).abs().amax(-1);  // [H]
   EXPECT_GT(dpos[h - 1].item<double>(), 1e-4) << "the IMAP prediction of agent 1 does not depend on the ego plan";
   EXPECT_GT(dpos[h - 1].item<double>(), dpos[2].item<double>());
-  ConstantVelocityPredictor cv;
+  learning::ConstantVelocityPredictor cv;
   cv.prepare(ps, h);
   const auto c0 = cv.predict(ego.narrow(0, 0, 1)), c1 = cv.predict(ego.narrow(0, 1, 1));
   EXPECT_TRUE(torch::equal(c0.states, c1.states));
   EXPECT_FALSE(cv.reactive());
-  LogReplayPredictor log;
+  learning::LogReplayPredictor log;
   log.prepare(ps, h);
   EXPECT_TRUE(torch::equal(log.predict(ego.narrow(0, 0, 1)).states, log.predict(ego.narrow(0, 1, 1)).states));
 }
@@ -109,7 +108,7 @@ TEST(ConstantVelocityPredictor, StraightLinesAtCurrentSpeedAndHeading) {
   auto ps = planning_scene(lane_change_scene());
   // Give agent 2 a heading of 0.5 rad and 4 m/s at the current step.
   ps.scene.states[0][2][ps.current] = torch::tensor({25.0f, 0.0f, std::cos(0.5f), std::sin(0.5f), 4.0f});
-  ConstantVelocityPredictor cv;
+  learning::ConstantVelocityPredictor cv;
   cv.prepare(ps, 30);
   const auto p = cv.predict(torch::zeros({5, 30, 5}));
   ASSERT_EQ(p.states.sizes(), (std::vector<long>{1, 4, 30, 5}));
@@ -125,7 +124,7 @@ TEST(ConstantVelocityPredictor, StraightLinesAtCurrentSpeedAndHeading) {
 
 TEST(LogReplayPredictor, FollowsTheRecordingAndMasksBeyondIt) {
   const auto ps = planning_scene(lane_change_scene(), /*log_horizon=*/5);  // T = 16
-  LogReplayPredictor log;
+  learning::LogReplayPredictor log;
   log.prepare(ps, 8);
   const auto p = log.predict(torch::zeros({3, 8, 5}));
   ASSERT_EQ(p.states.sizes(), (std::vector<long>{1, 4, 8, 5}));
@@ -139,7 +138,7 @@ TEST(LogReplayPredictor, FollowsTheRecordingAndMasksBeyondIt) {
 
 TEST(ImapPredictor, RejectsAMisusedInterface) {
   auto net = random_net();
-  ImapPredictor pred(net);
+  imap::ImapPredictor pred(net);
   EXPECT_THROW(pred.predict(torch::zeros({1, 5, 5})), ContractError);  // before prepare
   auto ps = planning_scene(lane_change_scene());
   pred.prepare(ps, 5);

@@ -8,8 +8,8 @@
 #include "planners/ego_rollout.h"
 #include "planners/ilf_mpc.h"
 #include "planners/ibr_mpc.h"
-#include "planners/imap_predictor.h"
-#include "planners/log_replay_predictor.h"
+#include "agents/imap/imap_predictor.h"
+#include "learning/baseline_predictors.h"
 #include "planners/road_tensors.h"
 #include "learning/segment_distances.h"
 #include "planners/tensor_geometry.h"
@@ -74,7 +74,7 @@ TEST(WomdPlanning, PlansAreFiniteInsideTheBoundsAndBeatStandingStill) {
     IlfConfig c;
     c.mpc = real_mpc();
     c.iterations = 8;
-    auto log = std::make_shared<LogReplayPredictor>();
+    auto log = std::make_shared<learning::LogReplayPredictor>();
     const auto r = IlfMpc(c, log).plan(problem);
 
     ASSERT_TRUE(torch::isfinite(r.ego_states).all().item<bool>());
@@ -98,7 +98,7 @@ TEST(WomdPlanning, PlansAreFiniteInsideTheBoundsAndBeatStandingStill) {
     // ILF and IBR with the policy in the loop run on the real window (padding, 96 segments).
     IlfConfig ci = c;
     ci.iterations = 2;
-    auto imap_pred = std::make_shared<ImapPredictor>(testing::random_net());
+    auto imap_pred = std::make_shared<imap::ImapPredictor>(testing::random_net());
     const auto ri = IlfMpc(ci, imap_pred).plan(problem);
     ASSERT_TRUE(torch::isfinite(ri.prediction.states).all().item<bool>());
     EXPECT_TRUE(torch::isfinite(ri.reward.total).all().item<bool>());
