@@ -22,12 +22,17 @@ PolylinePoint closest_on_polyline(std::span<const Vec2> points, Vec2 p, int firs
   const int segments = static_cast<int>(points.size()) - 1;
   first = std::max(first, 0);
   last = std::min(last, segments - 1);
+  // Squared distances while searching (std::hypot per segment costs several times a dot
+  // product); the winner's distance is its hypot.
+  double best2 = std::numeric_limits<double>::infinity();
   for (int k = first; k <= last; ++k) {
     const auto uk = static_cast<std::size_t>(k);
     const SegmentPoint c = closest_on_segment(p, points[uk], points[uk + 1]);
-    const double dist = (p - c.point).norm();
-    if (dist < best.distance_m) best = {k, c.u, c.point, dist};
+    const Vec2 e = p - c.point;
+    const double d2 = e.dot(e);
+    if (d2 < best2) best2 = d2, best = {k, c.u, c.point, 0.0};
   }
+  if (best.segment >= 0) best.distance_m = (p - best.point).norm();
   return best;
 }
 
