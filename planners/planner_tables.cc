@@ -1,9 +1,7 @@
 #include "planners/planner_tables.h"
 
 #include <algorithm>
-#include <mutex>
 
-#include "agents/imap/imap_predictor.h"
 #include "agents/sampp/sampp_predictor.h"
 #include "env/core/error.h"
 #include "planners/ibr_mpc.h"
@@ -54,11 +52,7 @@ const std::vector<PredictorKind>& planning_predictors() {
 
 std::shared_ptr<learning::Predictor> make_planning_predictor(const PredictorKind& kind,
                                                              const PlannerControllerConfig& config, double dt_s) {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    imap::register_imap_predictor();
-    sampp::register_sampp_predictors();
-  });
+  sampp::register_learned_predictors();
   learning::PredictorOptions o;
   if (kind.model) o.model_file = config.*kind.model;
   o.dt_s = dt_s;

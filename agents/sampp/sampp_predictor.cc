@@ -1,5 +1,9 @@
 #include "agents/sampp/sampp_predictor.h"
 
+#include <mutex>
+
+#include "agents/imap/imap_predictor.h"
+
 #include "env/core/error.h"
 #include "learning/torch_unicycle.h"
 
@@ -85,10 +89,9 @@ learning::Prediction SamppPredictor::predict(const torch::Tensor& ego_states) {
     ego_future.narrow(1, given, model_h - given).copy_(ego_states.select(1, given - 1).unsqueeze(1).expand({m, model_h - given, 5}));
   batch.valid.select(1, 0).narrow(1, c + 1, model_h).fill_(1.0f);
   count(m);
-  // The mask is that of the agents present now in the scene as given (the plan's slots were
-  // made valid above only for the decoder's input).
+  // decode's mask is the agents present now (the plan's slots were made valid above only for
+  // the decoder's future input, not at the current step); the ego is the plan, not a prediction.
   learning::Prediction out = decode(batch);
-  out.mask = scene_.scene.valid.select(2, c).expand({m, -1}).unsqueeze(-1).expand({m, -1, horizon_}).clone();
   out.mask.select(1, 0).zero_();
   return out;
 }
@@ -103,6 +106,14 @@ void register_sampp_predictors() {
       IMAPSIM_FAIL("sampp_plan predictor: the model is the '", to_string(model->config.variant),
                    "' variant; it needs the plan variant (imapsim train --model sampp_plan)");
     return std::make_shared<SamppPredictor>(std::move(model), o.dt_s);
+  });
+}
+
+void register_learned_predictors() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    imap::register_imap_predictor();
+    register_sampp_predictors();
   });
 }
 

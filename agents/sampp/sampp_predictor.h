@@ -46,4 +46,8 @@ class SamppPredictor final : public learning::Predictor {
 // registry; "sampp_plan" rejects a model of the other variant. Idempotent.
 void register_sampp_predictors();
 
+// Adds every learned predictor (imap, sampp, sampp_plan) once per process: what the planners and
+// the prediction table call before building a predictor by name.
+void register_learned_predictors();
+
 }  // namespace imapsim::sampp

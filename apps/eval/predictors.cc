@@ -1,8 +1,5 @@
 #include "apps/eval/predictors.h"
 
-#include <mutex>
-
-#include "agents/imap/imap_predictor.h"
 #include "agents/sampp/sampp_predictor.h"
 
 namespace imapsim::eval {
@@ -21,11 +18,7 @@ const std::vector<RowSpec>& table_rows() {
 }
 
 std::shared_ptr<learning::Predictor> make_row_predictor(const RowSpec& row, const std::filesystem::path& model_file) {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    imap::register_imap_predictor();
-    sampp::register_sampp_predictors();
-  });
+  sampp::register_learned_predictors();
   learning::PredictorOptions o;
   o.model_file = model_file;
   return learning::make_predictor(row.predictor, o);
