@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "agents/pure_pursuit.h"
 #include "agents/registry.h"
 #include "env/core/error.h"
 #include "env/core/polyline.h"
@@ -14,17 +15,14 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kDirectionSpanM = 2.0;  // WOMD points are ~0.5 m apart and jitter: smooth
-constexpr double kForkSlackM = 0.5;      // lane starts this close to the best count as a fork
 constexpr double kMinGapM = 0.1;         // keeps (s*/s)^2 finite when boxes touch
 constexpr int kChunkSegments = 8;        // leader search: path segments per bounding box
 constexpr double kCurvatureSpanM = 4.0;  // chord length of the curvature estimate
 constexpr double kCornerBrakeStart = 0.5;  // brake for a corner once it needs >= 0.5 b
 constexpr double kYawRateMargin = 0.9;   // corner speed keeps the yaw rate below 90% of its bound
 constexpr double kLaneChoicePredictS = 1.0;            // lane choice looks this far ahead
+constexpr double kLaneChoiceMinAheadM = 2.0;           // and at least this far
 constexpr double kLaneChoiceHeadingWeightMPerRad = 3.0;  // metres of distance per radian off
-constexpr double kMaxJoinBackM = 0.5;    // a successor may start this far behind a lane end
-constexpr double kMaxJoinLateralM = 1.0; // and this far to its side
 
 // |v| without std::hypot's overflow care (slow, and our coordinates are metres near the ego).
 double length(Vec2 v) { return std::sqrt(v.dot(v)); }
@@ -37,27 +35,10 @@ Vec2 unit_or(Vec2 v, Vec2 fallback) {
 // Absolute angle between two directions, in [0, pi].
 double angle_between(Vec2 a, Vec2 b) { return std::fabs(std::atan2(a.cross(b), a.dot(b))); }
 
-// Direction of polyline `pts` around segment `seg`, over about kDirectionSpanM each side.
-Vec2 direction_at(const std::vector<Vec2>& pts, int seg) {
-  const int n = static_cast<int>(pts.size());
-  int lo = seg, hi = seg + 1;
-  double span = 0.0;
-  while ((lo > 0 || hi < n - 1) && span < 2.0 * kDirectionSpanM) {
-    if (lo > 0) --lo;
-    if (hi < n - 1) ++hi;
-    span = (pts[static_cast<std::size_t>(hi)] - pts[static_cast<std::size_t>(lo)]).norm();
-  }
-  return unit_or(pts[static_cast<std::size_t>(hi)] - pts[static_cast<std::size_t>(lo)], {1, 0});
-}
-
 }  // namespace
 
 struct IdmController::LaneInfo {
-  bool usable = false;  // a lane with >= 2 distinct points
-  Vec2 first, last;
-  Vec2 start_dir, end_dir;  // smoothed over kDirectionSpanM
-  Vec2 lo, hi;              // bounding box
-  int successor = -2;       // -2: not computed yet, -1: none
+  Vec2 lo, hi;  // bounding box (usable lanes only)
 };
 
 // The centre line an agent follows: lane points concatenated, then possibly a straight
@@ -179,16 +160,15 @@ IdmController& IdmController::operator=(IdmController&&) noexcept = default;
 
 void IdmController::prepare_lanes(const Scenario& scenario) {
   const RoadGraph& graph = scenario.road_graph;
+  LaneJoinRule rule;
+  rule.max_join_m = config_.max_lane_join_m;
+  rule.heading_tolerance_rad = config_.lane_heading_tolerance_rad;
+  successors_ = LaneSuccessors(graph, rule);
   lanes_.assign(graph.size(), LaneInfo{});
   for (int i : graph.of_type(RoadType::kLane)) {
+    if (!successors_.ends(i).usable) continue;
     const auto& pts = graph.polylines()[static_cast<std::size_t>(i)].points_m;
     LaneInfo& lane = lanes_[static_cast<std::size_t>(i)];
-    if (pts.size() < 2 || (pts.back() - pts.front()).norm() < 1e-6) continue;
-    lane.usable = true;
-    lane.first = pts.front();
-    lane.last = pts.back();
-    lane.start_dir = direction_at(pts, 0);
-    lane.end_dir = direction_at(pts, static_cast<int>(pts.size()) - 2);
     lane.lo = lane.hi = pts.front();
     for (Vec2 p : pts) {
       lane.lo = {std::min(lane.lo.x, p.x), std::min(lane.lo.y, p.y)};
@@ -229,7 +209,7 @@ void IdmController::init_agent(const WorldView& world, int agent) {
                           track.heading_rad[static_cast<std::size_t>(t_now - 1)]) / sc.dt_s;
   const double predicted_heading = std::atan2(heading.y, heading.x) + yaw_rate * kLaneChoicePredictS;
   const Vec2 predicted_dir{std::cos(predicted_heading), std::sin(predicted_heading)};
-  const double ahead_m = std::max(kDirectionSpanM, std::max(0.0, st.speed_mps) * kLaneChoicePredictS);
+  const double ahead_m = std::max(kLaneChoiceMinAheadM, std::max(0.0, st.speed_mps) * kLaneChoicePredictS);
 
   // Best agreeing lane: distance plus a penalty for disagreeing with where the agent will head
   // in kLaneChoicePredictS. The bounding boxes spare most projections.
@@ -240,13 +220,13 @@ void IdmController::init_agent(const WorldView& world, int agent) {
     const double r = config_.lane_search_radius_m;
     for (int i : sc.road_graph.of_type(RoadType::kLane)) {
       const LaneInfo& lane = lanes_[static_cast<std::size_t>(i)];
-      if (!lane.usable || p.x < lane.lo.x - r || p.x > lane.hi.x + r || p.y < lane.lo.y - r ||
+      if (!successors_.ends(i).usable || p.x < lane.lo.x - r || p.x > lane.hi.x + r || p.y < lane.lo.y - r ||
           p.y > lane.hi.y + r)
         continue;
       const PolylineHit hit = sc.road_graph.project(i, p);
       if (hit.distance_m > r) continue;
       const auto& pts = sc.road_graph.polylines()[static_cast<std::size_t>(i)].points_m;
-      if (angle_between(direction_at(pts, hit.segment), heading) >
+      if (angle_between(smoothed_direction(pts, hit.segment), heading) >
           config_.lane_heading_tolerance_rad)
         continue;
       // The lane's direction ahead_m further on (its end direction past its end).
@@ -256,7 +236,7 @@ void IdmController::init_agent(const WorldView& world, int agent) {
         ++seg;
         along += (pts[static_cast<std::size_t>(seg) + 1] - pts[static_cast<std::size_t>(seg)]).norm();
       }
-      const Vec2 dir_ahead = along < ahead_m ? lane.end_dir : direction_at(pts, seg);
+      const Vec2 dir_ahead = along < ahead_m ? successors_.ends(i).end_dir : smoothed_direction(pts, seg);
       const double score = hit.distance_m + kLaneChoiceHeadingWeightMPerRad * angle_between(dir_ahead, predicted_dir);
       if (score >= best_score) continue;
       best_score = score;
@@ -291,51 +271,12 @@ void IdmController::init_agent(const WorldView& world, int agent) {
   }
 }
 
-int IdmController::successor(int lane_index) {
-  LaneInfo& lane = lanes_[static_cast<std::size_t>(lane_index)];
-  if (lane.successor != -2) return lane.successor;
-  const auto& lanes = scenario_->road_graph.of_type(RoadType::kLane);
-  // A successor starts ahead of the lane end (not behind it: that would turn the agent
-  // round), at most kMaxJoinLateralM to its side (further is a neighbouring lane), heading the
-  // same way.
-  auto joins = [&](const LaneInfo& from, const LaneInfo& next) {
-    const Vec2 d = next.first - from.last;
-    return d.dot(from.end_dir) >= -kMaxJoinBackM && std::fabs(from.end_dir.cross(d)) <= kMaxJoinLateralM &&
-           angle_between(next.start_dir, from.end_dir) <= config_.lane_heading_tolerance_rad;
-  };
-  // Pass 1: the closest agreeing start. Pass 2: among starts within kForkSlackM of it, the
-  // straightest (ties: lowest index), so that a fork continues straight on.
-  double closest = kInf;
-  for (int i : lanes) {
-    const LaneInfo& next = lanes_[static_cast<std::size_t>(i)];
-    if (i == lane_index || !next.usable) continue;
-    const double d = (next.first - lane.last).norm();
-    if (d <= config_.max_lane_join_m && d < closest && joins(lane, next)) closest = d;
-  }
-  int best = -1;
-  double best_angle = kInf;
-  if (closest < kInf) {
-    for (int i : lanes) {
-      const LaneInfo& next = lanes_[static_cast<std::size_t>(i)];
-      if (i == lane_index || !next.usable) continue;
-      const double d = (next.first - lane.last).norm();
-      const double angle = angle_between(next.start_dir, lane.end_dir);
-      if (d <= closest + kForkSlackM && joins(lane, next) && angle < best_angle) {
-        best = i;
-        best_angle = angle;
-      }
-    }
-  }
-  lane.successor = best;
-  return best;
-}
-
 void IdmController::extend(Path& path, double needed_s) {
   // Each pass appends a lane or lengthens the straight end; the guard stops lane cycles made of
   // tiny lanes from spinning (a real path needs a handful of lanes per episode).
   for (int guard = 0; path.s.back() < needed_s && guard < 64; ++guard) {
     if (!path.open_end) {
-      const int next = path.last_lane >= 0 ? successor(path.last_lane) : -1;
+      const int next = path.last_lane >= 0 ? successors_.successor(path.last_lane) : -1;
       if (next >= 0) {
         const auto& pts = scenario_->road_graph.polylines()[static_cast<std::size_t>(next)].points_m;
         for (std::size_t k = 0; k < pts.size(); ++k)
@@ -344,7 +285,7 @@ void IdmController::extend(Path& path, double needed_s) {
         continue;
       }
       const Vec2 dir = path.last_lane >= 0
-                           ? lanes_[static_cast<std::size_t>(path.last_lane)].end_dir
+                           ? successors_.ends(path.last_lane).end_dir
                            : Vec2{1, 0};
       path.push(path.pts.back() + (needed_s - path.s.back() + 10.0) * dir, -1);
       path.open_end = true;
@@ -507,13 +448,8 @@ Action IdmController::act_one(const WorldView& world, int agent, double max_half
   // Pure pursuit on the path; fallback agents keep their heading.
   double yaw_rate = 0.0;
   if (data.follows_lane && v > 0) {
-    const double ld = std::clamp(config_.pursuit_time_s * v, config_.pursuit_min_m, config_.pursuit_max_m);
-    const Vec2 d = path.point_at(s_self + ld, self.seg) - p;
-    const double dist = d.norm();
-    if (dist > 1e-9) {
-      const double sin_alpha = Vec2{st.cos_heading, st.sin_heading}.cross(d) / dist;
-      yaw_rate = 2.0 * v * sin_alpha / dist;
-    }
+    const double ld = pursuit_lookahead_m(v, config_.pursuit_time_s, config_.pursuit_min_m, config_.pursuit_max_m);
+    yaw_rate = pure_pursuit_yaw_rate({st.cos_heading, st.sin_heading}, path.point_at(s_self + ld, self.seg) - p, v);
   }
 
   const DynamicsConfig& dyn = world.dynamics;

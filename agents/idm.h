@@ -9,12 +9,11 @@
 // direction 1 s ahead and the agent's heading in 1 s (yaw rate from its last two logged steps)
 // counts as 3 m more distance, so that where a turning and a straight lane overlap the one
 // matching the agent's motion wins. The WOMD JSON export has no lane
-// connectivity, so when the path ahead runs short the controller continues on the lane whose
-// FIRST point is closest to the current lane's LAST point (within max_lane_join_m, not more
-// than 0.5 m behind it nor 1 m to its side) and whose start direction agrees with the lane's
-// end direction within the heading tolerance; where several start within 0.5 m of the closest
-// (a fork), the straightest one wins. With no such lane the path goes on straight past the
-// lane end. Vehicles and cyclists with no lane nearby, and
+// connectivity, so when the path ahead runs short the controller continues on the lane's
+// geometric successor (env/lane_successors.h: its FIRST point closest to the current lane's LAST
+// point, within max_lane_join_m, not more than 0.5 m behind it nor 1 m to its side, its start
+// direction agreeing with the lane's end direction within the heading tolerance; at a fork the
+// straightest). With no such lane the path goes on straight past the lane end. Vehicles and cyclists with no lane nearby, and
 // pedestrians always, fall back to constant velocity (zero yaw rate, desired speed = speed at
 // reset) with IDM braking for agents straight ahead along their heading.
 //
@@ -40,6 +39,7 @@
 #include <vector>
 
 #include "agents/controller.h"
+#include "env/lane_successors.h"
 
 namespace imapsim {
 
@@ -102,7 +102,6 @@ class IdmController final : public Controller {
 
   void prepare_lanes(const Scenario& scenario);
   void init_agent(const WorldView& world, int agent);
-  int successor(int lane);
   void extend(Path& path, double needed_s);
   struct CornerLimit {
     double speed_mps = std::numeric_limits<double>::infinity();   // cap on v0
@@ -119,6 +118,7 @@ class IdmController final : public Controller {
 
   IdmConfig config_;
   const Scenario* scenario_ = nullptr;  // seen at reset: lanes are read from it; act() checks it
+  LaneSuccessors successors_;           // lane ends and successors of scenario_'s road graph
   std::vector<LaneInfo> lanes_;         // per polyline index (non-lanes left empty)
   std::vector<AgentData> agents_;       // per track index
   std::vector<Chunk> chunks_;           // scratch of act_one, kept to avoid reallocations

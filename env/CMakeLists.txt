@@ -1,6 +1,6 @@
 # env/: the engine. Sub-libraries keep third-party wrappers (FCL, Box2D) in their own targets.
 imapsim_library(imapsim_env_core
-  SOURCES core/error.cc core/data_path.cc core/polyline.cc road_graph.cc scenario.cc dynamics.cc)
+  SOURCES core/error.cc core/data_path.cc core/polyline.cc road_graph.cc lane_successors.cc scenario.cc dynamics.cc)
 
 foreach(dir io io/womd_tfrecord io/lyft_zarr io/commonroad collision sensors draw)
   add_subdirectory(${dir})

@@ -24,9 +24,9 @@ struct Polyline {
   RoadType type = RoadType::kLane;
   std::vector<Vec2> points_m;
   // Lane connectivity where the data gives it (CommonRoad lanelets): ids of the kLane polylines
-  // that this lane continues into / comes from. Plain data for code that follows lanes (IDM,
-  // reference paths); nothing in the graph's queries uses it. Empty when the data has none
-  // (WOMD JSON, TFRecord as read here).
+  // that this lane continues into / comes from. Plain data: nothing in the graph's queries uses
+  // it, and the lane-joining rule (env/lane_successors.h) is geometric, for every source alike.
+  // Empty when the data has none (WOMD JSON, TFRecord as read here).
   std::vector<std::int64_t> successor_ids = {};
   std::vector<std::int64_t> predecessor_ids = {};
 };

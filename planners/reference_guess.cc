@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "agents/pure_pursuit.h"
 #include "env/core/error.h"
 #include "env/core/polyline.h"
 #include "planners/reference_path.h"
@@ -53,15 +54,11 @@ torch::Tensor reference_guess(const torch::Tensor& state0, const torch::Tensor& 
   auto acc = out.accessor<double, 2>();
   for (int k = 0; k < horizon; ++k) {
     const double v = state.speed_mps;
-    const double ahead = std::clamp(c.pursuit_time_s * std::abs(v), c.pursuit_min_m, c.pursuit_max_m);
+    const double ahead = pursuit_lookahead_m(std::abs(v), c.pursuit_time_s, c.pursuit_min_m, c.pursuit_max_m);
     const Vec2 goal = look_ahead(line, state.position(), ahead);
-    const Vec2 d = goal - state.position();
-    // The angle to the goal in the vehicle frame; a speed floor keeps the curvature's yaw rate
-    // defined when standing.
-    const double alpha = std::atan2(-d.x * state.sin_heading + d.y * state.cos_heading,
-                                    d.x * state.cos_heading + d.y * state.sin_heading);
     Action a;
-    a.yaw_rate_radps = 2.0 * std::max(v, 1.0) * std::sin(alpha) / std::max(d.norm(), 1e-6);
+    // A speed floor keeps the guess turning toward the reference when standing.
+    a.yaw_rate_radps = pure_pursuit_yaw_rate({state.cos_heading, state.sin_heading}, goal - state.position(), std::max(v, 1.0));
     a.accel_mps2 = std::clamp((target - v) / c.speed_time_s, -c.max_accel_mps2, c.max_accel_mps2);
     clip_action(a, dynamics);
     acc[k][0] = a.accel_mps2, acc[k][1] = a.yaw_rate_radps;

@@ -18,7 +18,6 @@ void push_spaced(std::vector<Vec2>& out, Vec2 p, double spacing) {
   if (out.empty() || (p - out.back()).norm() >= spacing) out.push_back(p);
 }
 
-
 }  // namespace
 
 std::vector<Vec2> lane_chain(const RoadGraph& graph, Vec2 point, const LaneChainOptions& o) {
@@ -40,19 +39,10 @@ std::vector<Vec2> lane_chain(const RoadGraph& graph, Vec2 point, const LaneChain
   int current = hit->polyline;
   std::vector<std::uint8_t> used(lines.size(), 0);
   used[current] = 1;
+  LaneSuccessors successors(graph, o.join);
   while (ahead < o.length_m && out.size() >= 2) {
-    const auto& cur = lines[current].points_m;
-    const Vec2 end = cur.back();
-    const double end_heading = angle_of(cur.back() - cur[cur.size() - 2]);
-    int next = -1;
-    double best_turn = o.join_angle_rad;
-    for (const auto& h : graph.within(end, o.join_distance_m, RoadType::kLane)) {
-      const auto& cand = lines[h.polyline].points_m;
-      if (used[h.polyline] || cand.size() < 2 || (cand.front() - end).norm() > o.join_distance_m) continue;
-      const double turn = std::fabs(wrap_angle(angle_of(cand[1] - cand[0]) - end_heading));
-      if (turn <= best_turn) best_turn = turn, next = h.polyline;
-    }
-    if (next < 0) break;
+    const int next = successors.successor(current);
+    if (next < 0 || used[next]) break;
     used[next] = 1;
     const auto& nx = lines[next].points_m;
     for (std::size_t k = 1; k < nx.size(); ++k) {

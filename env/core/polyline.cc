@@ -1,6 +1,7 @@
 #include "env/core/polyline.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace imapsim {
 
@@ -34,6 +35,20 @@ PolylinePoint closest_on_polyline(std::span<const Vec2> points, Vec2 p, int firs
   }
   if (best.segment >= 0) best.distance_m = (p - best.point).norm();
   return best;
+}
+
+Vec2 smoothed_direction(std::span<const Vec2> points, int segment, double span_m) {
+  const int n = static_cast<int>(points.size());
+  int lo = segment, hi = segment + 1;
+  double span = 0.0;
+  while ((lo > 0 || hi < n - 1) && span < 2.0 * span_m) {
+    if (lo > 0) --lo;
+    if (hi < n - 1) ++hi;
+    span = (points[static_cast<std::size_t>(hi)] - points[static_cast<std::size_t>(lo)]).norm();
+  }
+  const Vec2 d = points[static_cast<std::size_t>(hi)] - points[static_cast<std::size_t>(lo)];
+  const double len = std::sqrt(d.dot(d));
+  return len > 1e-12 ? (1.0 / len) * d : Vec2{1, 0};
 }
 
 }  // namespace imapsim

@@ -30,4 +30,9 @@ struct PolylinePoint {
 };
 PolylinePoint closest_on_polyline(std::span<const Vec2> points, Vec2 p, int first = 0, int last = INT_MAX);
 
+// Unit direction of a polyline around segment `segment`, the chord from about span_m before it
+// to span_m after it: WOMD's points are ~0.5 m apart and jitter, so one segment's direction is
+// noisy. (1, 0) for a polyline whose points coincide.
+Vec2 smoothed_direction(std::span<const Vec2> points, int segment, double span_m = 2.0);
+
 }  // namespace imapsim

@@ -1,5 +1,5 @@
 imapsim_test(env_core_test
-  SOURCES dynamics_test.cc scenario_test.cc road_graph_test.cc polyline_test.cc
+  SOURCES dynamics_test.cc scenario_test.cc road_graph_test.cc polyline_test.cc lane_successors_test.cc
   DEPS imapsim_env_core)
 
 imapsim_test(env_test

@@ -1,6 +1,6 @@
 # Tests of planners/.
 imapsim_test(planners_core_test
-  SOURCES cem_test.cc reference_guess_test.cc tensor_geometry_test.cc edge_field_test.cc reward_test.cc road_tensors_test.cc
+  SOURCES cem_test.cc reference_guess_test.cc tensor_geometry_test.cc edge_field_test.cc reward_test.cc road_tensors_test.cc reference_path_test.cc
   DEPS imapsim_planners)
 imapsim_torch_pch(planners_core_test)
 imapsim_test(planners_mpc_test
