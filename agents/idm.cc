@@ -32,9 +32,6 @@ Vec2 unit_or(Vec2 v, Vec2 fallback) {
   return n > 1e-12 ? (1.0 / n) * v : fallback;
 }
 
-// Absolute angle between two directions, in [0, pi].
-double angle_between(Vec2 a, Vec2 b) { return std::fabs(std::atan2(a.cross(b), a.dot(b))); }
-
 }  // namespace
 
 struct IdmController::LaneInfo {

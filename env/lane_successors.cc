@@ -10,9 +10,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Absolute angle between two directions, in [0, pi].
-double angle_between(Vec2 a, Vec2 b) { return std::fabs(std::atan2(a.cross(b), a.dot(b))); }
-
 }  // namespace
 
 LaneSuccessors::LaneSuccessors(const RoadGraph& graph, const LaneJoinRule& rule)

@@ -24,6 +24,9 @@ inline double wrap_angle(double a) {
   return a <= -kPi ? a + 2.0 * kPi : a;
 }
 
+// Absolute angle between two directions, in [0, pi].
+inline double angle_between(Vec2 a, Vec2 b) { return std::fabs(std::atan2(a.cross(b), a.dot(b))); }
+
 // Rigid 2-D transform p' = R(yaw) p + t. Used to re-centre scenes on the ego.
 struct Se2 {
   double yaw_rad = 0.0;
