@@ -190,14 +190,17 @@ void BM_EnvStepWithObservations(benchmark::State& state) {
 
 // One agent's observation alone (ObservationBuilder::build over every simulated agent of the
 // reset state), with arg 1 road points (80 m), to split the observation's cost between the
-// nearest-agent part and the road part.
+// nearest-agent part and the road part; arg 2 picks the road loops' kernels (0: portable, 1: the
+// widest this CPU runs, see env/observation_kernels.h; both give the same observations).
 void BM_ObservationBuild(benchmark::State& state) {
   const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
   EnvConfig config = all_vehicles_simulated(s);
   config.observation.max_road_points = static_cast<int>(state.range(1));
   Env env(config, s);
   env.reset(0);
-  const ObservationBuilder& observer = env.model()->observer();
+  ObservationBuilder observer(env.model()->scenario(), config.observation);
+  observer.set_kernels(state.range(2) ? observation_kernels::best_isa() : observation_kernels::Isa::kPortable);
+  state.SetLabel(observation_kernels::isa_name(observer.kernels()));
   std::vector<int> agents;
   for (AgentId id : env.agents()) agents.push_back(env.track_index(id));
   // One buffer per agent, as Env::step writes them.
@@ -230,8 +233,8 @@ void BM_EnvOnSharedModel(benchmark::State& state) {
 
 BENCHMARK(BM_CoreStep)->Arg(6)->Arg(20)->Arg(36)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ObservationBuild)
-    ->ArgsProduct({{36}, {0, 1000}})
-    ->ArgNames({"vehicles", "road_points"})
+    ->ArgsProduct({{36}, {0, 1000}, {0, 1}})
+    ->ArgNames({"vehicles", "road_points", "wide"})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CoreStepTiled)->Arg(1)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CompileSceneModel)->Arg(36)->Unit(benchmark::kMicrosecond);

@@ -8,6 +8,6 @@ endforeach()
 
 # The episode engine on top of the loaders and the collision checker.
 imapsim_library(imapsim_env
-  SOURCES agent_assignment.cc env.cc env_config.cc scene_model.cc step.cc step_workspace.cc metrics.cc observation.cc state_hash.cc
+  SOURCES agent_assignment.cc env.cc env_config.cc scene_model.cc step.cc step_workspace.cc metrics.cc observation.cc observation_kernels.cc state_hash.cc
   PUBLIC_DEPS imapsim_env_core imapsim_io imapsim_collision imapsim_range_sensor imapsim_draw
   PRIVATE_DEPS yaml-cpp)

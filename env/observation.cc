@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "env/core/error.h"
+#include "env/observation_kernels.h"
 
 namespace imapsim {
 
@@ -83,26 +84,29 @@ BoxSpace action_space(const DynamicsConfig& d) {
 // the max_road_points-th nearest point found so far, so it reads about as many points as it
 // keeps instead of every point within the radius (dense WOMD lanes put ~10k points within 80 m).
 struct ObservationBuilder::RoadIndex {
-  struct Point {
-    Vec2 p;
-    Vec2 dir;
-    int type;
-  };
+  using Point = observation_kernels::RoadPoint;
   struct CellOffset {
     int dx, dy;
     double lower_bound_m;  // distance from anywhere in the centre cell to anywhere in this cell
   };
   static constexpr double kCell = 5.0;
-  static constexpr int kChunk = 32;
   std::vector<Point> points;      // sorted by cell
-  std::vector<double> xs, ys;     // points' coordinates again, contiguous for the scan
+  // Points' coordinates again, contiguous for the scan, and kScanPadding zeros past the end (a
+  // vector scan reads past a cell's last point and masks those lanes).
+  static constexpr std::size_t kScanPadding = 4;
+  // Key slots past the live ones that the kernels may write (and the selection read).
+  static constexpr std::size_t kSlack = 4;
+  std::vector<double> xs, ys;
   // A road point's features after its geometry: the type's one-hot code and the present flag.
-  std::array<std::array<float, kRoadFeatures - 4>, kNumRoadTypes> type_tail{};
+  static_assert(observation_kernels::kTailFloats == kRoadFeatures - 4);
+  float type_tail[kNumRoadTypes][observation_kernels::kTailFloats] = {};
   std::size_t max_cell_points = 0;
   std::vector<int> cell_start;    // size nx*ny + 1
   std::vector<CellOffset> offsets;  // cells within the radius, by lower bound
   double min_x = 0, min_y = 0;
   int nx = 0, ny = 0;
+
+  observation_kernels::Isa isa = observation_kernels::best_isa();
 
   RoadIndex(const RoadGraph& graph, double radius_m) {
     std::vector<Point> raw;
@@ -138,8 +142,8 @@ struct ObservationBuilder::RoadIndex {
     points.resize(raw.size());
     std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < raw.size(); ++i) points[fill[cell_of[i]]++] = raw[i];
-    xs.resize(points.size());
-    ys.resize(points.size());
+    xs.assign(points.size() + kScanPadding, 0.0);
+    ys.assign(points.size() + kScanPadding, 0.0);
     for (std::size_t i = 0; i < points.size(); ++i) xs[i] = points[i].p.x, ys[i] = points[i].p.y;
     for (std::size_t c = 0; c + 1 < cell_start.size(); ++c)
       max_cell_points = std::max<std::size_t>(max_cell_points, cell_start[c + 1] - cell_start[c]);
@@ -176,43 +180,42 @@ struct ObservationBuilder::RoadIndex {
     reach_m = radius_m;
     if (points.empty() || max_points <= 0) return 0;
     const std::size_t keep = static_cast<std::size_t>(max_points);
-    // Room for one whole cell past the pruning threshold, twice (the selection works on a copy).
-    const std::size_t room = 2 * keep + max_cell_points;
-    if (buffer.size() < 2 * room) buffer.resize(2 * room);
-    std::uint64_t* keys = buffer.data();
     const float radius2 = static_cast<float>(radius_m * radius_m);
     // A bound below the radius is a guess already near the answer: pruning at keep would only
     // repeat it.
     const bool guessed = bound_m < radius_m;
-    std::size_t n = scan(p, std::min(radius2, static_cast<float>(bound_m * bound_m)), guessed ? 2 * keep : keep, keep, keys);
-    if (n < keep && guessed) n = scan(p, radius2, keep, keep, keys);
+    std::size_t n = scan(p, std::min(radius2, static_cast<float>(bound_m * bound_m)), guessed ? 2 * keep : keep, keep, buffer);
+    if (n < keep && guessed) n = scan(p, radius2, keep, keep, buffer);
     if (n < keep) return n;
+    // The selection's copy goes after the keys; the kernels may read and write 3 slots past both.
+    const std::size_t copy_at = n + kSlack;
+    if (buffer.size() < copy_at + n + kSlack) buffer.resize(copy_at + n + kSlack);
+    std::uint64_t* keys = buffer.data();
     float kth2 = 0;
     if (n == keep) {
       kth2 = distance2(*std::max_element(keys, keys + keep));
     } else {
       // Select on a copy, then keep the chosen keys in scan order (cells nearest first, then
       // along the polyline): that order is a function of p alone, whatever bound was guessed.
-      std::uint64_t* copy = keys + room;
-      std::copy(keys, keys + n, copy);
-      // Keys nearer than `within_m` are all kept; when that holds (it should, see the caller)
-      // only the ring beyond it needs an exact selection, else a full one.
+      // Keys nearer than `within_m` are all kept when fewer than keep are (it should hold, see
+      // the caller): then only the ring beyond it, copied out, needs an exact selection, else the
+      // whole set does.
+      using observation_kernels::Keep;
+      std::uint64_t* copy = keys + copy_at;
       const auto within2 = static_cast<float>(within_m * within_m);
-      std::size_t lo = 0;
-      for (std::size_t i = 0; i < n; ++i) {  // branchless partition, as in select_smallest
-        const std::uint64_t k = copy[i];
-        copy[i] = copy[lo];
-        copy[lo] = k;
-        lo += distance2(k) < within2;
+      const std::uint64_t ring_from = observation_kernels::pack_key(float_bits(within2), 0);
+      const std::size_t ring = observation_kernels::copy_keys_if(isa, keys, n, Keep::kAtLeast, ring_from, copy);
+      const std::size_t lo = n - ring;
+      std::uint64_t kth;  // the keep-th smallest key
+      if (lo < keep) {
+        std::nth_element(copy, copy + (keep - lo - 1), copy + ring);
+        kth = copy[keep - lo - 1];
+      } else {
+        std::copy(keys, keys + n, copy);
+        select_smallest(copy, n, keep, radius2);
+        kth = copy[keep - 1];
       }
-      if (lo <= keep) std::nth_element(copy + lo, copy + (keep - 1), copy + n);
-      else select_smallest(copy, n, keep, radius2);
-      const std::uint64_t kth = copy[keep - 1];  // the keep-th smallest key
-      std::size_t m = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        keys[m] = keys[i];
-        m += keys[i] <= kth;
-      }
+      const std::size_t m = observation_kernels::copy_keys_if(isa, keys, n, Keep::kAtMost, kth, keys);
       IMAPSIM_CHECK(m == keep);
       kth2 = distance2(kth);
     }
@@ -224,38 +227,45 @@ struct ObservationBuilder::RoadIndex {
   // keys[0, n), returns n. The scan writes every point's key and advances only past those inside
   // the cutoff (no branch per point); once `first_prune` are pending, and again at twice `keep`,
   // prune_to tightens the cutoff.
-  std::size_t scan(Vec2 p, float cutoff2, std::size_t first_prune, std::size_t keep, std::uint64_t* keys) const {
+  std::size_t scan(Vec2 p, float cutoff2, std::size_t first_prune, std::size_t keep,
+                   std::vector<std::uint64_t>& buffer) const {
     std::size_t n = 0, prune_at = first_prune;
     // Offsets are relative to p's cell; p may lie outside the grid, so unclamped cell coordinates.
     const int px = static_cast<int>(std::floor((p.x - min_x) / kCell));
     const int py = static_cast<int>(std::floor((p.y - min_y) / kCell));
-    const double* x = xs.data();
-    const double* y = ys.data();
+    // Cells go to the kernel in batches (a cell holds about 6 points, too few to pay for a call
+    // each). A batch ends before it could carry n past prune_at, so the pruning comes when it did
+    // cell by cell; the cutoff a batch was gathered under may be looser than the pruned one, which
+    // costs a few keys, never a different answer.
+    constexpr int kBatch = 16;
+    observation_kernels::IndexRange batch[kBatch];
+    int cells = 0;
+    std::size_t batch_points = 0;
+    auto flush = [&] {
+      // Pruning keeps n near 2 * keep, but cannot when the keep-th key lies in its last bucket.
+      if (buffer.size() < n + batch_points + kSlack) buffer.resize(std::max(2 * buffer.size(), n + batch_points + kSlack));
+      std::uint64_t* keys = buffer.data();
+      n = observation_kernels::append_keys_within(isa, xs.data(), ys.data(), batch, cells, p, cutoff2, keys, n);
+      cells = 0;
+      batch_points = 0;
+      if (n >= prune_at) {
+        n = prune_to(buffer.data(), n, keep, cutoff2);
+        prune_at = 2 * keep;
+      }
+    };
     for (const CellOffset& o : offsets) {
       // The relative margin keeps a point whose rounded distance equals the cutoff.
       if (o.lower_bound_m * o.lower_bound_m > cutoff2 * (1.0 + 1e-6)) break;
       const int ix = px + o.dx, iy = py + o.dy;
       if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
       const int c = cell_index(ix, iy);
-      const int end = cell_start[c + 1];
-      // Distances first, in a loop the compiler vectorises, then the keys.
-      for (int i = cell_start[c]; i < end; i += kChunk) {
-        const int m = std::min(kChunk, end - i);
-        float d2[kChunk];
-        for (int j = 0; j < m; ++j) {
-          const double dx = x[i + j] - p.x, dy = y[i + j] - p.y;
-          d2[j] = static_cast<float>(dx * dx + dy * dy);
-        }
-        for (int j = 0; j < m; ++j) {
-          keys[n] = key(d2[j], i + j);
-          n += d2[j] <= cutoff2;
-        }
-      }
-      if (n >= prune_at) {
-        n = prune_to(keys, n, keep, cutoff2);
-        prune_at = 2 * keep;
-      }
+      const int begin = cell_start[c], end = cell_start[c + 1];
+      if (begin == end) continue;
+      batch[cells++] = {begin, end};
+      batch_points += static_cast<std::size_t>(end - begin);
+      if (cells == kBatch || n + batch_points >= prune_at) flush();
     }
+    if (cells > 0) flush();
     return n;
   }
 
@@ -321,10 +331,10 @@ struct ObservationBuilder::RoadIndex {
     IMAPSIM_CHECK(lo == below && hi >= keep);
     std::nth_element(keys + lo, keys + (keep - 1), keys + hi);
   }
-  static std::uint64_t key(float d2, int index) {
+  static std::uint32_t float_bits(float f) {
     std::uint32_t bits;
-    std::memcpy(&bits, &d2, sizeof bits);
-    return (static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(index);
+    std::memcpy(&bits, &f, sizeof bits);
+    return bits;
   }
   static float distance2(std::uint64_t k) {
     const auto bits = static_cast<std::uint32_t>(k >> 32);
@@ -332,7 +342,6 @@ struct ObservationBuilder::RoadIndex {
     std::memcpy(&d2, &bits, sizeof d2);
     return d2;
   }
-  static int index_of(std::uint64_t k) { return static_cast<int>(k & 0xffffffffu); }
 };
 
 ObservationBuilder::ObservationBuilder(const Scenario& scenario, const ObservationConfig& config)
@@ -341,6 +350,15 @@ ObservationBuilder::ObservationBuilder(const Scenario& scenario, const Observati
   IMAPSIM_CHECK(config.max_agents >= 0 && config.max_road_points >= 0 && config.lidar_rays >= 0);
 }
 ObservationBuilder::~ObservationBuilder() = default;
+
+observation_kernels::Isa ObservationBuilder::kernels() const { return roads_->isa; }
+
+void ObservationBuilder::set_kernels(observation_kernels::Isa isa) {
+  IMAPSIM_CHECK(isa == observation_kernels::Isa::kPortable || observation_kernels::best_isa() == isa,
+                "ObservationBuilder::set_kernels: this CPU does not run the ", observation_kernels::isa_name(isa),
+                " kernels");
+  roads_->isa = isa;
+}
 ObservationBuilder::ObservationBuilder(ObservationBuilder&&) noexcept = default;
 ObservationBuilder& ObservationBuilder::operator=(ObservationBuilder&&) noexcept = default;
 
@@ -410,30 +428,10 @@ void ObservationBuilder::build(const EnvState& state, int index, std::span<const
   const std::size_t num_points = roads_->nearest(me.position(), c.road_radius_m, std::min(bound, c.road_radius_m),
                                                  within, c.max_road_points, pts, reach_m);
   reach = {me.position(), reach_m};
-  const auto rrf = static_cast<float>(c.road_radius_m);
-  // Two points' coordinates per vector: the same products and sums as Frame::point and
-  // Frame::vector, in the same order, so the result is bit for bit theirs.
-  using V2d = double __attribute__((vector_size(16)));
-  using V4f = float __attribute__((vector_size(16)));
-  const V2d origin = {frame.x, frame.y}, cs = {frame.c, -frame.s}, sc = {frame.s, frame.c};
-  const V4f lo = {-rrf, -rrf, -1.0f, -1.0f}, hi = {rrf, rrf, 1.0f, 1.0f};
-  const RoadIndex::Point* road_points = roads_->points.data();
-  for (std::size_t n = 0; n < num_points; ++n) {
-    const auto& q = road_points[RoadIndex::index_of(pts[n])];
-    V2d d, u;
-    std::memcpy(&d, &q.p, sizeof d);
-    std::memcpy(&u, &q.dir, sizeof u);
-    d -= origin;
-    const V2d rel = V2d{d[0], d[0]} * cs + V2d{d[1], d[1]} * sc;
-    const V2d dir = V2d{u[0], u[0]} * cs + V2d{u[1], u[1]} * sc;
-    V4f f = {static_cast<float>(rel[0]), static_cast<float>(rel[1]), static_cast<float>(dir[0]),
-             static_cast<float>(dir[1])};
-    f = f < lo ? lo : f;  // std::clamp's order of tests
-    f = hi < f ? hi : f;
-    float* row = o + n * kRoadFeatures;
-    std::memcpy(row, &f, sizeof f);
-    std::memcpy(row + 4, roads_->type_tail[q.type].data(), sizeof(float) * (kRoadFeatures - 4));
-  }
+  // The same products and sums as Frame::point and Frame::vector, so the rows are bit for bit
+  // theirs (whichever kernel runs).
+  observation_kernels::write_road_rows(roads_->isa, roads_->points.data(), pts.data(), num_points, {frame.x, frame.y},
+                                       frame.c, frame.s, static_cast<float>(c.road_radius_m), roads_->type_tail, o);
   std::fill(o + num_points * kRoadFeatures, o + c.max_road_points * kRoadFeatures, 0.0f);
   o += c.max_road_points * kRoadFeatures;
 

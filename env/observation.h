@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "env/env_state.h"
+#include "env/observation_kernels.h"
 #include "env/scenario.h"
 
 namespace imapsim {
@@ -82,6 +83,11 @@ class ObservationBuilder {
   // config.lidar_rays values (empty when lidar is off).
   void build(const EnvState& state, int index, std::span<const float> ranges, std::span<float> out,
              ObservationScratch& scratch) const;
+
+  // Which version of the road loops runs (observation_kernels.h): the widest this CPU has, unless
+  // set. Every version gives bit-identical observations; tests and benchmarks switch to compare.
+  observation_kernels::Isa kernels() const;
+  void set_kernels(observation_kernels::Isa isa);
 
  private:
   struct RoadIndex;
