@@ -190,8 +190,8 @@ void BM_EnvStepWithObservations(benchmark::State& state) {
 
 // One agent's observation alone (ObservationBuilder::build over every simulated agent of the
 // reset state), with arg 1 road points (80 m), to split the observation's cost between the
-// nearest-agent part and the road part; arg 2 picks the road loops' kernels (0: portable, 1: the
-// widest this CPU runs, see env/observation_kernels.h; both give the same observations).
+// nearest-agent part and the road part; arg 2 picks the road loops' kernels (0: portable, 1: AVX2,
+// 2: AVX-512, see env/observation_kernels.h; all give the same observations).
 void BM_ObservationBuild(benchmark::State& state) {
   const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
   EnvConfig config = all_vehicles_simulated(s);
@@ -199,7 +199,12 @@ void BM_ObservationBuild(benchmark::State& state) {
   Env env(config, s);
   env.reset(0);
   ObservationBuilder observer(env.model()->scenario(), config.observation);
-  observer.set_kernels(state.range(2) ? observation_kernels::best_isa() : observation_kernels::Isa::kPortable);
+  const auto isa = static_cast<observation_kernels::Isa>(state.range(2));
+  if (!observation_kernels::cpu_runs(isa)) {
+    state.SkipWithError("this CPU does not run these kernels");
+    return;
+  }
+  observer.set_kernels(isa);
   state.SetLabel(observation_kernels::isa_name(observer.kernels()));
   std::vector<int> agents;
   for (AgentId id : env.agents()) agents.push_back(env.track_index(id));
@@ -233,8 +238,8 @@ void BM_EnvOnSharedModel(benchmark::State& state) {
 
 BENCHMARK(BM_CoreStep)->Arg(6)->Arg(20)->Arg(36)->Arg(100)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ObservationBuild)
-    ->ArgsProduct({{36}, {0, 1000}, {0, 1}})
-    ->ArgNames({"vehicles", "road_points", "wide"})
+    ->ArgsProduct({{36}, {0, 1000}, {0, 1, 2}})
+    ->ArgNames({"vehicles", "road_points", "kernels"})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CoreStepTiled)->Arg(1)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CompileSceneModel)->Arg(36)->Unit(benchmark::kMicrosecond);

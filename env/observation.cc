@@ -93,9 +93,9 @@ struct ObservationBuilder::RoadIndex {
   std::vector<Point> points;      // sorted by cell
   // Points' coordinates again, contiguous for the scan, and kScanPadding zeros past the end (a
   // vector scan reads past a cell's last point and masks those lanes).
-  static constexpr std::size_t kScanPadding = 4;
+  static constexpr std::size_t kScanPadding = observation_kernels::kReadPast;
   // Key slots past the live ones that the kernels may write (and the selection read).
-  static constexpr std::size_t kSlack = 4;
+  static constexpr std::size_t kSlack = observation_kernels::kReadPast;
   std::vector<double> xs, ys;
   // A road point's features after its geometry: the type's one-hot code and the present flag.
   static_assert(observation_kernels::kTailFloats == kRoadFeatures - 4);
@@ -354,7 +354,7 @@ ObservationBuilder::~ObservationBuilder() = default;
 observation_kernels::Isa ObservationBuilder::kernels() const { return roads_->isa; }
 
 void ObservationBuilder::set_kernels(observation_kernels::Isa isa) {
-  IMAPSIM_CHECK(isa == observation_kernels::Isa::kPortable || observation_kernels::best_isa() == isa,
+  IMAPSIM_CHECK(observation_kernels::cpu_runs(isa),
                 "ObservationBuilder::set_kernels: this CPU does not run the ", observation_kernels::isa_name(isa),
                 " kernels");
   roads_->isa = isa;

@@ -6,7 +6,12 @@
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define IMAPSIM_HAVE_AVX2_KERNELS 1
+// GCC 12's AVX-512 intrinsics start from deliberately undefined registers (_mm512_undefined_*),
+// which -Wmaybe-uninitialized reports at every inlined use; the pragma covers the header only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 #endif
 
 namespace imapsim::observation_kernels {
@@ -173,23 +178,91 @@ __attribute__((target("avx2"))) void write_rows_avx2(const RoadPoint* points, co
   }
 }
 
+#define IMAPSIM_AVX512 __attribute__((target("avx512f,avx512vl")))
+
+IMAPSIM_AVX512 std::size_t append_keys_avx512(const double* x, const double* y, const IndexRange* ranges, int count,
+                                              Vec2 p, float cutoff2, std::uint64_t* keys, std::size_t n) {
+  const __m512d px = _mm512_set1_pd(p.x), py = _mm512_set1_pd(p.y);
+  const __m256 cut = _mm256_set1_ps(cutoff2);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  for (int r = 0; r < count; ++r) {
+    const int end = ranges[r].end;
+    for (int i = ranges[r].begin; i < end; i += 8) {
+      const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + i), px);
+      const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + i), py);
+      const __m256 d2 = _mm512_cvtpd_ps(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)));
+      const auto tail = static_cast<__mmask8>((1u << std::min(8, end - i)) - 1u);
+      const __mmask8 pass = _mm256_cmp_ps_mask(d2, cut, _CMP_LE_OQ) & tail;
+      const __m512i index = _mm512_cvtepu32_epi64(_mm256_add_epi32(_mm256_set1_epi32(i), lane));
+      const __m512i key =
+          _mm512_or_si512(_mm512_slli_epi64(_mm512_cvtepu32_epi64(_mm256_castps_si256(d2)), 32), index);
+      _mm512_storeu_si512(keys + n, _mm512_maskz_compress_epi64(pass, key));
+      n += static_cast<std::size_t>(__builtin_popcount(pass));
+    }
+  }
+  return n;
+}
+
+IMAPSIM_AVX512 std::size_t copy_keys_if_avx512(const std::uint64_t* keys, std::size_t n, Keep keep,
+                                               std::uint64_t limit, std::uint64_t* out) {
+  const __m512i lim = _mm512_set1_epi64(static_cast<long long>(limit));
+  const bool at_least = keep == Keep::kAtLeast;
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n; i += 8) {
+    const __m512i k = _mm512_loadu_si512(keys + i);
+    const auto tail = static_cast<__mmask8>((1u << std::min<std::size_t>(8, n - i)) - 1u);
+    const __mmask8 pass = (at_least ? _mm512_cmpge_epu64_mask(k, lim) : _mm512_cmple_epu64_mask(k, lim)) & tail;
+    // Loaded before stored: in place, the store at m <= i overwrites only keys already read.
+    _mm512_storeu_si512(out + m, _mm512_maskz_compress_epi64(pass, k));
+    m += static_cast<std::size_t>(__builtin_popcount(pass));
+  }
+  return m;
+}
+
 #endif
 
 }  // namespace
 
-Isa best_isa() {
+bool cpu_runs(Isa isa) {
+  switch (isa) {
+    case Isa::kPortable: return true;
 #ifdef IMAPSIM_HAVE_AVX2_KERNELS
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return Isa::kAvx2;
+    case Isa::kAvx2: {
+      static const bool avx2 = __builtin_cpu_supports("avx2");
+      return avx2;
+    }
+    case Isa::kAvx512: {
+      // The AVX-512 kernels also run the AVX2 row writer.
+      static const bool avx512 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("avx512f") &&
+                                 __builtin_cpu_supports("avx512vl");
+      return avx512;
+    }
+#else
+    default: return false;
 #endif
+  }
+  return false;
+}
+
+Isa best_isa() {
+  for (Isa isa : {Isa::kAvx512, Isa::kAvx2})
+    if (cpu_runs(isa)) return isa;
   return Isa::kPortable;
 }
 
-const char* isa_name(Isa isa) { return isa == Isa::kAvx2 ? "avx2" : "portable"; }
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::kPortable: return "portable";
+    case Isa::kAvx2: return "avx2";
+    case Isa::kAvx512: return "avx512";
+  }
+  return "?";
+}
 
 std::size_t append_keys_within(Isa isa, const double* xs, const double* ys, const IndexRange* ranges, int count,
                                Vec2 p, float cutoff2, std::uint64_t* keys, std::size_t n) {
 #ifdef IMAPSIM_HAVE_AVX2_KERNELS
+  if (isa == Isa::kAvx512) return append_keys_avx512(xs, ys, ranges, count, p, cutoff2, keys, n);
   if (isa == Isa::kAvx2) return append_keys_avx2(xs, ys, ranges, count, p, cutoff2, keys, n);
 #endif
   (void)isa;
@@ -200,6 +273,7 @@ std::size_t append_keys_within(Isa isa, const double* xs, const double* ys, cons
 std::size_t copy_keys_if(Isa isa, const std::uint64_t* keys, std::size_t n, Keep keep, std::uint64_t limit,
                          std::uint64_t* out) {
 #ifdef IMAPSIM_HAVE_AVX2_KERNELS
+  if (isa == Isa::kAvx512) return copy_keys_if_avx512(keys, n, keep, limit, out);
   if (isa == Isa::kAvx2) return copy_keys_if_avx2(keys, n, keep, limit, out);
 #endif
   (void)isa;
@@ -209,7 +283,8 @@ std::size_t copy_keys_if(Isa isa, const std::uint64_t* keys, std::size_t n, Keep
 void write_road_rows(Isa isa, const RoadPoint* points, const std::uint64_t* keys, std::size_t count, Vec2 origin,
                      double c, double s, float radius, const float (*tails)[kTailFloats], float* out) {
 #ifdef IMAPSIM_HAVE_AVX2_KERNELS
-  if (isa == Isa::kAvx2) return write_rows_avx2(points, keys, count, origin, c, s, radius, tails, out);
+  if (isa == Isa::kAvx2 || isa == Isa::kAvx512)
+    return write_rows_avx2(points, keys, count, origin, c, s, radius, tails, out);
 #endif
   (void)isa;
   write_rows_portable(points, keys, count, origin, c, s, radius, tails, out);

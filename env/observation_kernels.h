@@ -1,7 +1,9 @@
 #pragma once
-// The two inner loops of the road part of an observation, in a portable version and, on x86-64,
-// an AVX2 one chosen at run time (the build targets plain x86-64; the wide loops are what most of
-// an observation's time goes to: about 9 of its 12 us on a WOMD scene with 1000 road points).
+// The inner loops of the road part of an observation, in a portable version and, on x86-64, AVX2
+// and AVX-512 ones chosen at run time (the build targets plain x86-64; these loops are what most
+// of an observation's time goes to: about 9 of its 12 us on a WOMD scene with 1000 road points).
+// AVX-512 widens the scan and the key compactions (a grid cell holds about 6 points: one 8-lane
+// vector) and writes rows as AVX2 does.
 // Both versions do the same IEEE double operations in the same order (no FMA, the same roundings
 // to float), so they give bit-identical results; tests compare them.
 //
@@ -15,9 +17,10 @@
 
 namespace imapsim::observation_kernels {
 
-enum class Isa { kPortable, kAvx2 };
+enum class Isa { kPortable, kAvx2, kAvx512 };
 
-// The widest version this CPU runs.
+// Whether this CPU runs that version, and the widest one it runs.
+bool cpu_runs(Isa isa);
 Isa best_isa();
 const char* isa_name(Isa isa);
 
@@ -42,16 +45,18 @@ struct IndexRange {
 
 // For the points of ranges[0..count-1] in that order (coordinates xs, ys): writes the key of each
 // point whose float squared distance to p, float((x - p.x)^2 + (y - p.y)^2) in double, is
-// <= cutoff2, to keys[n], keys[n + 1], ...; returns the new n. The arrays must be readable 3
-// entries past every range's end, and up to 3 slots past the returned n may be written with
-// garbage (the caller leaves that room).
+// <= cutoff2, to keys[n], keys[n + 1], ...; returns the new n. The arrays must be readable
+// kReadPast entries past every range's end, and up to kReadPast slots past the returned n may be
+// written with garbage (the caller leaves that room).
+inline constexpr int kReadPast = 8;
 std::size_t append_keys_within(Isa isa, const double* xs, const double* ys, const IndexRange* ranges, int count,
                                Vec2 p, float cutoff2, std::uint64_t* keys, std::size_t n);
 
 // Copies the keys of keys[0..n) that are >= limit (Keep::kAtLeast) or <= limit (Keep::kAtMost) to
 // out[0], out[1], ..., in order; returns how many. out may be keys itself (an in-place
 // compaction). Keys must be below 2^63 (a non-negative float's bits on top are), keys must be
-// readable 3 entries past n, and up to 3 slots past the returned count may be written.
+// readable kReadPast entries past n, and up to kReadPast slots past the returned count may be
+// written.
 enum class Keep { kAtLeast, kAtMost };
 std::size_t copy_keys_if(Isa isa, const std::uint64_t* keys, std::size_t n, Keep keep, std::uint64_t limit,
                          std::uint64_t* out);

@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "env/core/error.h"
@@ -207,50 +209,57 @@ TEST(Observation, RoadPointsAreExactlyTheNearestOnARealSceneAsTheAgentMoves) {
   }
 }
 
-// The vector kernels (observation_kernels.h) must give the portable loops' observations bit for
-// bit: every agent of a real scene, moving and turning, with both a full and a small road budget
-// (the small one makes the scan prune and select), each kernel with its own scratch.
+// Every vector version of the kernels this CPU runs (observation_kernels.h) must give the
+// portable loops' observations bit for bit: every agent of a real scene, moving and turning, with
+// both a full and a small road budget (the small one makes the scan prune and select), each
+// version with its own scratch. Versions the CPU lacks must be refused, not run.
 TEST(Observation, VectorKernelsEqualThePortableOnesBitForBit) {
   using observation_kernels::Isa;
   const Scenario s = load_scenario(testing::source_dir() / "scenarios/womd/tfrecord-00132-of-00150_246.json.gz");
-  if (observation_kernels::best_isa() == Isa::kPortable) {
-    // Nothing wider to compare on this CPU; asking for it must be refused, not run.
-    ObservationBuilder builder(s, ObservationConfig{});
-    EXPECT_THROW(builder.set_kernels(Isa::kAvx2), Error);
-    return;
-  }
-  for (const int budget : {1000, 37}) {
-    ObservationConfig c;
-    c.max_road_points = budget;
-    ObservationBuilder portable(s, c), wide(s, c);
-    portable.set_kernels(Isa::kPortable);
-    ASSERT_EQ(wide.kernels(), observation_kernels::best_isa());
-    ObservationScratch portable_scratch, wide_scratch;
-    EnvState st = log_state(s, 10);
-    std::mt19937_64 rng(3);
-    std::uniform_real_distribution<double> step(-2.0, 2.0), turn(-0.2, 0.2);
-    std::vector<float> a(c.size()), b(c.size());
-    int compared = 0;
-    for (int t = 0; t < 30; ++t) {
-      for (std::size_t i = 0; i < st.agents.size(); ++i) {
-        if (!st.present[i]) continue;
-        AgentState& me = st.agents[i];
-        me.x_m += step(rng), me.y_m += step(rng);
-        const double h = std::atan2(me.sin_heading, me.cos_heading) + turn(rng);
-        me.cos_heading = std::cos(h), me.sin_heading = std::sin(h);
-      }
-      for (std::size_t i = 0; i < st.agents.size(); ++i) {
-        if (!st.present[i]) continue;
-        portable.build(st, static_cast<int>(i), {}, a, portable_scratch);
-        wide.build(st, static_cast<int>(i), {}, b, wide_scratch);
-        ASSERT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0)
-            << "budget " << budget << ", step " << t << ", agent " << i << ": the "
-            << observation_kernels::isa_name(wide.kernels()) << " observation differs";
-        ++compared;
-      }
+  int versions = 0;
+  for (const Isa isa : {Isa::kAvx2, Isa::kAvx512}) {
+    const std::string name = observation_kernels::isa_name(isa);
+    if (!observation_kernels::cpu_runs(isa)) {
+      ObservationBuilder builder(s, ObservationConfig{});
+      EXPECT_THROW(builder.set_kernels(isa), Error) << name;
+      continue;
     }
-    EXPECT_GE(compared, 200);
+    ++versions;
+    for (const int budget : {1000, 37}) {
+      ObservationConfig c;
+      c.max_road_points = budget;
+      ObservationBuilder portable(s, c), wide(s, c);
+      portable.set_kernels(Isa::kPortable);
+      wide.set_kernels(isa);
+      ObservationScratch portable_scratch, wide_scratch;
+      EnvState st = log_state(s, 10);
+      std::mt19937_64 rng(3);
+      std::uniform_real_distribution<double> step(-2.0, 2.0), turn(-0.2, 0.2);
+      std::vector<float> a(c.size()), b(c.size());
+      int compared = 0;
+      for (int t = 0; t < 30; ++t) {
+        for (std::size_t i = 0; i < st.agents.size(); ++i) {
+          if (!st.present[i]) continue;
+          AgentState& me = st.agents[i];
+          me.x_m += step(rng), me.y_m += step(rng);
+          const double h = std::atan2(me.sin_heading, me.cos_heading) + turn(rng);
+          me.cos_heading = std::cos(h), me.sin_heading = std::sin(h);
+        }
+        for (std::size_t i = 0; i < st.agents.size(); ++i) {
+          if (!st.present[i]) continue;
+          portable.build(st, static_cast<int>(i), {}, a, portable_scratch);
+          wide.build(st, static_cast<int>(i), {}, b, wide_scratch);
+          ASSERT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0)
+              << name << ", budget " << budget << ", step " << t << ", agent " << i << ": the observations differ";
+          ++compared;
+        }
+      }
+      EXPECT_GE(compared, 200) << name;
+    }
   }
+  // The builder starts on the widest version the CPU runs.
+  EXPECT_EQ(ObservationBuilder(s, ObservationConfig{}).kernels(), observation_kernels::best_isa());
+  std::printf("compared %d vector version(s) with the portable kernels\n", versions);
 }
 
 TEST(Observation, ActionSpaceMatchesTheBounds) {
