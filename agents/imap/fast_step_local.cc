@@ -44,7 +44,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   // Every take() below, counted by shape.
   Scratch scratch(storage, static_cast<std::size_t>(rows * (14 * e + 5 * g + 6 + kGeo) +
                                                     pairs * (kEdge + 3 + 2 * g + c.intent_heads) +
-                                                    a * l * (kGeo + 3) + 2 * l * p + 2 * l));
+                                                    rows * l * (kGeo + 1) + a * l * 2 + 2 * l * p + 2 * l));
 
   StageTimer timer(8);
   // Skip path: No Interact.'s encoder, through the whole GRU input block (with its bias).
@@ -160,11 +160,12 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   if (!l) return;
 
   // MapAttention over agent-relative geometry (ImapNetImpl::local_map_attention). Laid out as
-  // structure of arrays over the (agent, segment) pairs of a scene, so that the loops below
-  // vectorise: squared distances to every point (invalid points infinitely far), the argmin per
-  // segment (point 0 when none is valid, as in the torch path), the geometry in the agent's
-  // frame, the transcendentals in ATen's vectorised kernels, the geometry MLP unrolled over its
-  // 16 hidden units.
+  // structure of arrays over the (agent, segment) pairs of the block's scenes, so that the loops
+  // below vectorise: squared distances to every point (invalid points infinitely far), the argmin
+  // per segment (point 0 when none is valid, as in the torch path), the geometry in the agent's
+  // frame; then the transcendentals in ATen's vectorised kernels, once for the whole block (per
+  // scene, the three calls' dispatch cost more than their 512 elements); then per scene the
+  // geometry MLP unrolled over its 16 hidden units, the logits and the weighted values.
   float* q = scratch.take(rows * e);
   float* mapped = scratch.take(rows * e);
   float* px = scratch.take(l * p);
@@ -172,9 +173,9 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   float* __restrict best_d = scratch.take(l);
   float* __restrict best = scratch.take(l);
   const long pairs_m = a * l;  // per scene
-  float* geo[kGeo];
-  for (auto& col : geo) col = scratch.take(pairs_m);
-  float* seg_dist = scratch.take(pairs_m);
+  float* geo_all[kGeo];
+  for (auto& col : geo_all) col = scratch.take(scenes * pairs_m);
+  float* seg_dist_all = scratch.take(scenes * pairs_m);
   float* score = scratch.take(pairs_m);
   float* lg = scratch.take(pairs_m);
   float* gsum = scratch.take(a * kGeo);
@@ -183,13 +184,15 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   const float map_prior_m = static_cast<float>(c.map_prior_m);
   const float inf = std::numeric_limits<float>::infinity();
   const long hidden_geo = map_geo1.n;
+  timer.next(12);
   for (long sc = 0; sc < scenes; ++sc) {
-    timer.next(12);
     const long b = s0 + sc;
     const float* pts = io.points + b * l * p * 2;
     const float* dirs = io.dirs + b * l * p * 2;
     const float* pmask = io.point_mask + b * l * p;
-    const float* mm = io.map_mask + b * l;
+    float* geo[kGeo];
+    for (long f = 0; f < kGeo; ++f) geo[f] = geo_all[f] + sc * pairs_m;
+    float* seg_dist = seg_dist_all + sc * pairs_m;
     // Points transposed to [P, L]: the argmin then runs over 8 or 16 segments at once.
     for (long li = 0; li < l; ++li)
       for (long k = 0; k < p; ++k) {
@@ -226,10 +229,17 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
         seg_dist[m] = d;
       }
     }
-    timer.next(13);
-    torch::from_blob(geo[0], {pairs_m}).tanh_();
-    torch::from_blob(geo[1], {pairs_m}).tanh_();
-    torch::from_blob(geo[4], {pairs_m}).exp_();
+  }
+  timer.next(13);
+  torch::from_blob(geo_all[0], {scenes * pairs_m}).tanh_();
+  torch::from_blob(geo_all[1], {scenes * pairs_m}).tanh_();
+  torch::from_blob(geo_all[4], {scenes * pairs_m}).exp_();
+  for (long sc = 0; sc < scenes; ++sc) {
+    const long b = s0 + sc;
+    const float* mm = io.map_mask + b * l;
+    const float* geo[kGeo];
+    for (long f = 0; f < kGeo; ++f) geo[f] = geo_all[f] + sc * pairs_m;
+    const float* seg_dist = seg_dist_all + sc * pairs_m;
     // score = map_geo2(relu(map_geo1(geo))).
     std::fill(score, score + pairs_m, map_geo2.bias[0]);
     for (long k = 0; k < hidden_geo; ++k) {
