@@ -41,6 +41,7 @@ struct TrainOptions {
   // The architecture and its training recipe; each knob below overrides the recipe's value.
   std::string arch = "local";
   std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
+  double brake_speed_exponent = 0.0;
   double headway_weight = 0.0, headway_time = 0.5, headway_gap = 1.0;
   bool brake_followers = false;
   double offroad_weight = 0.0, offroad_margin = 0.3;
@@ -98,6 +99,9 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--force-prob", o->force_prob, "Windows with teacher-forced agents (local: 0.5, paper: 0)")
       ->check(CLI::Range(0.0, 1.0));
   sub.add_option("--brake-prob", o->brake_prob, "Forced windows whose leader brakes (local: 0.3)")->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--brake-speed-exponent", o->brake_speed_exponent,
+                 "Braking leader drawn with weight speed^k among its candidates (default 0: uniformly)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_flag("--brake-followers", o->brake_followers,
                "Braking leader: give the cars behind it an IDM-braked counterfactual target instead of none");
   sub.add_option("--moving-weight", o->moving_weight, "Loss weight of agents moving at t0 (local: 3)")
@@ -142,6 +146,7 @@ Handler register_train(CLI::App& sub) {
     c.augment.force_probability = is_sampp ? 0.0 : o->force_prob.value_or(r.force_prob);
     c.augment.brake_probability = o->brake_prob.value_or(r.brake_prob);
     c.augment.brake_followers = o->brake_followers;
+    c.augment.brake_speed_exponent = o->brake_speed_exponent;
     c.moving_weight = o->moving_weight.value_or(r.moving_weight);
     c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
     c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
@@ -172,7 +177,8 @@ Handler register_train(CLI::App& sub) {
                              {"augment", !o->no_augment}, {"arch", o->arch},
                              {"force_probability", c.augment.force_probability},
                              {"brake_probability", c.augment.brake_probability},
-                             {"brake_followers", c.augment.brake_followers}, {"moving_weight", c.moving_weight},
+                             {"brake_followers", c.augment.brake_followers},
+                             {"brake_speed_exponent", c.augment.brake_speed_exponent}, {"moving_weight", c.moving_weight},
                              {"collision_weight", c.collision_weight},
                              {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
                              {"headway_gap_m", c.headway_gap_m},

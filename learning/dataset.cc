@@ -187,7 +187,15 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
   for (std::size_t ai : braking_candidates)
     if (followed(ai)) with_follower.push_back(ai);
   const auto& pool = with_follower.empty() ? braking_candidates : with_follower;
-  const std::size_t lead = pool[std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(*rng)];
+  std::size_t pick = 0;
+  if (aug.brake_speed_exponent > 0.0) {
+    std::vector<double> weight;
+    for (std::size_t ai : pool) weight.push_back(std::pow(state(ai, h)[kSpeed], aug.brake_speed_exponent));
+    pick = std::discrete_distribution<std::size_t>(weight.begin(), weight.end())(*rng);
+  } else {
+    pick = std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(*rng);
+  }
+  const std::size_t lead = pool[pick];
   // The leader's logged path t0 .. t0 + horizon, and the same path driven at a decelerating speed.
   std::vector<float> xs, ys;
   std::vector<double> arc{0.0};

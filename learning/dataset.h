@@ -61,6 +61,10 @@ struct AugmentConfig {
   double force_agent_probability = 0.3;
   double force_ego_probability = 0.5;
   double brake_probability = 0.0;
+  // The braking leader is drawn from its pool with weight speed^k at t0 (0: uniformly). Fast pairs
+  // are rare in the data (0.4% of start steps hold a follower above 25 m/s), and they are the
+  // ones that still rear-end in `bench reactivity`.
+  double brake_speed_exponent = 0.0;
   double brake_clear_m = 10.0;
   bool brake_followers = false;
   double follower_time_headway_s = 1.0;   // IDM's T

@@ -94,6 +94,36 @@ TEST(ReactionTraining, FollowersOfTheBrakingLeaderGetIdmBrakedTargets) {
   EXPECT_EQ(d.batch(idx, &rng2, aug).valid[0][0][steps - 1].item<float>(), 0.0f);
 }
 
+// brake_speed_exponent: two leaders with a follower each, one pair at 5 m/s and one at 30 m/s.
+// Drawn uniformly, each leader brakes about half the time; with weight speed^6 (30^6 : 5^6 =
+// 46656 : 1) it is the fast one.
+TEST(ReactionTraining, BrakeSpeedExponentFavoursTheFastLeader) {
+  WindowDataset d({tiny_scene({{0, 0, 0, 5}, {12, 0, 0, 5}, {0, 20, 0, 30}, {30, 20, 0, 30}})},
+                  testing::tiny_window(8, 30), 10, 10);
+  const int h = 10, steps = d.config().steps();
+  auto fast_braked = [&](double exponent, int draws) {
+    AugmentConfig aug;
+    aug.force_probability = 1.0, aug.force_agent_probability = 1.0, aug.force_ego_probability = 0.0;
+    aug.brake_probability = 1.0, aug.brake_speed_exponent = exponent;
+    int fast = 0, slow = 0;
+    for (int seed = 0; seed < draws; ++seed) {
+      std::mt19937_64 rng(seed);
+      const std::size_t idx[] = {0};
+      const SceneTensors b = d.batch(idx, &rng, aug);
+      for (int i = 0; i < 4; ++i) {
+        const double v0 = b.states[0][i][h][kSpeed].item<double>(), v1 = b.states[0][i][steps - 1][kSpeed].item<double>();
+        if (v1 < v0 - 1.0) (v0 > 20.0 ? fast : slow) += 1;
+      }
+    }
+    EXPECT_EQ(fast + slow, draws) << "one leader brakes in every draw";
+    return fast;
+  };
+  const int uniform = fast_braked(0.0, 60);
+  EXPECT_GE(uniform, 15);
+  EXPECT_LE(uniform, 45);
+  EXPECT_EQ(fast_braked(6.0, 60), 60);
+}
+
 // Two 4.5 x 2 m vehicles heading +x: attributes [1, 2, attr] and t0 states [1, 2, 5], the
 // second `ahead_m` in front of the first.
 std::pair<torch::Tensor, torch::Tensor> two_cars(double ahead_m, double speed_mps = 0.0) {
