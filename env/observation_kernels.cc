@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cstring>
+#include <string_view>
+
+#include "env/core/error.h"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define IMAPSIM_HAVE_AVX2_KERNELS 1
@@ -245,9 +249,20 @@ bool cpu_runs(Isa isa) {
 }
 
 Isa best_isa() {
-  for (Isa isa : {Isa::kAvx512, Isa::kAvx2})
-    if (cpu_runs(isa)) return isa;
-  return Isa::kPortable;
+  static const Isa chosen = [] {
+    if (const char* want = std::getenv("IMAPSIM_KERNELS"); want && *want) {
+      for (Isa isa : {Isa::kPortable, Isa::kAvx2, Isa::kAvx512}) {
+        if (std::string_view(want) != isa_name(isa)) continue;
+        IMAPSIM_CHECK(cpu_runs(isa), "IMAPSIM_KERNELS=", want, ": this CPU does not run these kernels");
+        return isa;
+      }
+      IMAPSIM_FAIL("IMAPSIM_KERNELS=", want, ": unknown kernels (portable, avx2 or avx512)");
+    }
+    // AVX-512 is opt-in: on the project's machine (a Xeon with AVX-512) it measured no faster than
+    // AVX2 on the step with observations (within +-5%, either way by scene size).
+    return cpu_runs(Isa::kAvx2) ? Isa::kAvx2 : Isa::kPortable;
+  }();
+  return chosen;
 }
 
 const char* isa_name(Isa isa) {

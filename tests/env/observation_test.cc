@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -257,9 +258,21 @@ TEST(Observation, VectorKernelsEqualThePortableOnesBitForBit) {
       EXPECT_GE(compared, 200) << name;
     }
   }
-  // The builder starts on the widest version the CPU runs.
+  // The builder starts on the default version.
   EXPECT_EQ(ObservationBuilder(s, ObservationConfig{}).kernels(), observation_kernels::best_isa());
   std::printf("compared %d vector version(s) with the portable kernels\n", versions);
+}
+
+// The default kernels: AVX2 where the CPU runs it, else portable; IMAPSIM_KERNELS overrides
+// (tests/env/CMakeLists.txt runs this test once more with IMAPSIM_KERNELS=portable).
+TEST(Observation, DefaultKernelsFollowTheCpuAndImapsimKernels) {
+  using observation_kernels::Isa;
+  const char* want = std::getenv("IMAPSIM_KERNELS");
+  if (want && *want) {
+    EXPECT_STREQ(observation_kernels::isa_name(observation_kernels::best_isa()), want);
+  } else {
+    EXPECT_EQ(observation_kernels::best_isa(), observation_kernels::cpu_runs(Isa::kAvx2) ? Isa::kAvx2 : Isa::kPortable);
+  }
 }
 
 TEST(Observation, ActionSpaceMatchesTheBounds) {
