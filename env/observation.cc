@@ -106,7 +106,7 @@ struct ObservationBuilder::RoadIndex {
   double min_x = 0, min_y = 0;
   int nx = 0, ny = 0;
 
-  observation_kernels::Isa isa = observation_kernels::best_isa();
+  observation_kernels::Isa isa = observation_kernels::default_isa();
 
   RoadIndex(const RoadGraph& graph, double radius_m) {
     std::vector<Point> raw;

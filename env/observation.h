@@ -84,7 +84,7 @@ class ObservationBuilder {
   void build(const EnvState& state, int index, std::span<const float> ranges, std::span<float> out,
              ObservationScratch& scratch) const;
 
-  // Which version of the road loops runs (observation_kernels.h): best_isa() unless
+  // Which version of the road loops runs (observation_kernels.h): default_isa() unless
   // set. Every version gives bit-identical observations; tests and benchmarks switch to compare.
   observation_kernels::Isa kernels() const;
   void set_kernels(observation_kernels::Isa isa);

@@ -248,7 +248,7 @@ bool cpu_runs(Isa isa) {
   return false;
 }
 
-Isa best_isa() {
+Isa default_isa() {
   static const Isa chosen = [] {
     if (const char* want = std::getenv("IMAPSIM_KERNELS"); want && *want) {
       for (Isa isa : {Isa::kPortable, Isa::kAvx2, Isa::kAvx512}) {

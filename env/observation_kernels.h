@@ -2,9 +2,9 @@
 // The inner loops of the road part of an observation, in a portable version and, on x86-64, AVX2
 // and AVX-512 ones chosen at run time (the build targets plain x86-64; these loops are what most
 // of an observation's time goes to: about 9 of its 12 us on a WOMD scene with 1000 road points).
-// AVX-512 (opt-in, see best_isa) widens the scan and the key compactions (a grid cell holds about
-// 6 points: one 8-lane vector) and writes rows as AVX2 does.
-// Both versions do the same IEEE double operations in the same order (no FMA, the same roundings
+// AVX-512 (opt-in, see default_isa) widens the scan and the key compactions (a grid cell holds
+// about 6 points: one 8-lane vector) and writes rows as AVX2 does.
+// All versions do the same IEEE double operations in the same order (no FMA, the same roundings
 // to float), so they give bit-identical results; tests compare them.
 //
 // Hand-written intrinsics rather than a library: the loops are a stream compaction of packed
@@ -23,7 +23,7 @@ enum class Isa { kPortable, kAvx2, kAvx512 };
 // runs it (AVX-512 measured no faster), or the one the environment variable IMAPSIM_KERNELS names
 // (portable, avx2 or avx512; an unknown name or one this CPU cannot run is an error), read once.
 bool cpu_runs(Isa isa);
-Isa best_isa();
+Isa default_isa();
 const char* isa_name(Isa isa);
 
 // One road point as the row writer reads it: position and unit direction contiguous (one 32-byte

@@ -259,7 +259,7 @@ TEST(Observation, VectorKernelsEqualThePortableOnesBitForBit) {
     }
   }
   // The builder starts on the default version.
-  EXPECT_EQ(ObservationBuilder(s, ObservationConfig{}).kernels(), observation_kernels::best_isa());
+  EXPECT_EQ(ObservationBuilder(s, ObservationConfig{}).kernels(), observation_kernels::default_isa());
   std::printf("compared %d vector version(s) with the portable kernels\n", versions);
 }
 
@@ -269,9 +269,9 @@ TEST(Observation, DefaultKernelsFollowTheCpuAndImapsimKernels) {
   using observation_kernels::Isa;
   const char* want = std::getenv("IMAPSIM_KERNELS");
   if (want && *want) {
-    EXPECT_STREQ(observation_kernels::isa_name(observation_kernels::best_isa()), want);
+    EXPECT_STREQ(observation_kernels::isa_name(observation_kernels::default_isa()), want);
   } else {
-    EXPECT_EQ(observation_kernels::best_isa(), observation_kernels::cpu_runs(Isa::kAvx2) ? Isa::kAvx2 : Isa::kPortable);
+    EXPECT_EQ(observation_kernels::default_isa(), observation_kernels::cpu_runs(Isa::kAvx2) ? Isa::kAvx2 : Isa::kPortable);
   }
 }
 
