@@ -91,16 +91,14 @@ struct ObservationBuilder::RoadIndex {
   };
   static constexpr double kCell = 5.0;
   std::vector<Point> points;      // sorted by cell
-  // Points' coordinates again, contiguous for the scan, and kScanPadding zeros past the end (a
-  // vector scan reads past a cell's last point and masks those lanes).
-  static constexpr std::size_t kScanPadding = observation_kernels::kReadPast;
-  // Key slots past the live ones that the kernels may write (and the selection read).
-  static constexpr std::size_t kSlack = observation_kernels::kReadPast;
+  // Points' coordinates again, contiguous for the scan, and kReadPast zeros past the end (a vector
+  // scan reads past a cell's last point and masks those lanes). Key buffers likewise keep
+  // kReadPast slots past their live keys, which the kernels may read and write.
+  static constexpr std::size_t kReadPast = observation_kernels::kReadPast;
   std::vector<double> xs, ys;
   // A road point's features after its geometry: the type's one-hot code and the present flag.
   static_assert(observation_kernels::kTailFloats == kRoadFeatures - 4);
   float type_tail[kNumRoadTypes][observation_kernels::kTailFloats] = {};
-  std::size_t max_cell_points = 0;
   std::vector<int> cell_start;    // size nx*ny + 1
   std::vector<CellOffset> offsets;  // cells within the radius, by lower bound
   double min_x = 0, min_y = 0;
@@ -142,11 +140,9 @@ struct ObservationBuilder::RoadIndex {
     points.resize(raw.size());
     std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < raw.size(); ++i) points[fill[cell_of[i]]++] = raw[i];
-    xs.assign(points.size() + kScanPadding, 0.0);
-    ys.assign(points.size() + kScanPadding, 0.0);
+    xs.assign(points.size() + kReadPast, 0.0);
+    ys.assign(points.size() + kReadPast, 0.0);
     for (std::size_t i = 0; i < points.size(); ++i) xs[i] = points[i].p.x, ys[i] = points[i].p.y;
-    for (std::size_t c = 0; c + 1 < cell_start.size(); ++c)
-      max_cell_points = std::max<std::size_t>(max_cell_points, cell_start[c + 1] - cell_start[c]);
 
     const int k = static_cast<int>(std::ceil(radius_m / kCell)) + 1;
     for (int dy = -k; dy <= k; ++dy)
@@ -187,9 +183,9 @@ struct ObservationBuilder::RoadIndex {
     std::size_t n = scan(p, std::min(radius2, static_cast<float>(bound_m * bound_m)), guessed ? 2 * keep : keep, keep, buffer);
     if (n < keep && guessed) n = scan(p, radius2, keep, keep, buffer);
     if (n < keep) return n;
-    // The selection's copy goes after the keys; the kernels may read and write 3 slots past both.
-    const std::size_t copy_at = n + kSlack;
-    if (buffer.size() < copy_at + n + kSlack) buffer.resize(copy_at + n + kSlack);
+    // The selection's copy goes after the keys, each with its kReadPast slots.
+    const std::size_t copy_at = n + kReadPast;
+    if (buffer.size() < copy_at + n + kReadPast) buffer.resize(copy_at + n + kReadPast);
     std::uint64_t* keys = buffer.data();
     float kth2 = 0;
     if (n == keep) {
@@ -203,7 +199,7 @@ struct ObservationBuilder::RoadIndex {
       using observation_kernels::Keep;
       std::uint64_t* copy = keys + copy_at;
       const auto within2 = static_cast<float>(within_m * within_m);
-      const std::uint64_t ring_from = observation_kernels::pack_key(float_bits(within2), 0);
+      const std::uint64_t ring_from = observation_kernels::pack_key(within2, 0);
       const std::size_t ring = observation_kernels::copy_keys_if(isa, keys, n, Keep::kAtLeast, ring_from, copy);
       const std::size_t lo = n - ring;
       std::uint64_t kth;  // the keep-th smallest key
@@ -243,7 +239,8 @@ struct ObservationBuilder::RoadIndex {
     std::size_t batch_points = 0;
     auto flush = [&] {
       // Pruning keeps n near 2 * keep, but cannot when the keep-th key lies in its last bucket.
-      if (buffer.size() < n + batch_points + kSlack) buffer.resize(std::max(2 * buffer.size(), n + batch_points + kSlack));
+      if (buffer.size() < n + batch_points + kReadPast)
+        buffer.resize(std::max(2 * buffer.size(), n + batch_points + kReadPast));
       std::uint64_t* keys = buffer.data();
       n = observation_kernels::append_keys_within(isa, xs.data(), ys.data(), batch, cells, p, cutoff2, keys, n);
       cells = 0;
@@ -330,11 +327,6 @@ struct ObservationBuilder::RoadIndex {
     }
     IMAPSIM_CHECK(lo == below && hi >= keep);
     std::nth_element(keys + lo, keys + (keep - 1), keys + hi);
-  }
-  static std::uint32_t float_bits(float f) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, sizeof bits);
-    return bits;
   }
   static float distance2(std::uint64_t k) {
     const auto bits = static_cast<std::uint32_t>(k >> 32);

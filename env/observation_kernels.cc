@@ -23,12 +23,6 @@ namespace {
 
 constexpr int kRowFloats = 4 + kTailFloats;
 
-std::uint32_t float_bits(float f) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &f, sizeof bits);
-  return bits;
-}
-
 std::size_t append_keys_portable(const double* x, const double* y, int begin, int end, Vec2 p, float cutoff2,
                                  std::uint64_t* keys, std::size_t n) {
   constexpr int kChunk = 32;
@@ -42,7 +36,7 @@ std::size_t append_keys_portable(const double* x, const double* y, int begin, in
       d2[j] = static_cast<float>(dx * dx + dy * dy);
     }
     for (int j = 0; j < m; ++j) {
-      keys[n] = pack_key(float_bits(d2[j]), static_cast<std::uint32_t>(i + j));
+      keys[n] = pack_key(d2[j], static_cast<std::uint32_t>(i + j));
       n += d2[j] <= cutoff2;
     }
   }

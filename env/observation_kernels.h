@@ -12,6 +12,7 @@
 // library's vector code do not express, and the compiler does not vectorise the compaction.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "env/core/geometry.h"
 
@@ -36,8 +37,10 @@ struct RoadPoint {
 
 // Key of a point: its float squared distance's bits above its index. Non-negative floats order
 // like their bits, so keys order by distance, ties by index.
-inline std::uint64_t pack_key(std::uint32_t distance2_bits, std::uint32_t index) {
-  return (static_cast<std::uint64_t>(distance2_bits) << 32) | index;
+inline std::uint64_t pack_key(float distance2, std::uint32_t index) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &distance2, sizeof bits);
+  return (static_cast<std::uint64_t>(bits) << 32) | index;
 }
 
 // Points begin..end-1 of the coordinate arrays.
