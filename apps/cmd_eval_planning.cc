@@ -5,10 +5,12 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "apps/commands.h"
 #include "apps/distributed_options.h"
 #include "apps/eval/planning_eval.h"
+#include "apps/eval/planning_journal.h"
 #include "env/core/error.h"
 #include "render/line_chart.h"
 #include "render/output_path.h"
@@ -19,8 +21,8 @@ namespace {
 
 struct PlanningOptions {
   eval::PlanningEvalConfig config;
-  std::string json, convergence_png;
-  bool force = false;
+  std::string json, convergence_png, episodes;
+  bool force = false, resume = false;
   int threads = 1;
   std::vector<std::string> sets;  // KEY=VALUE
   DistributedOptions dist;
@@ -77,6 +79,10 @@ int run_planning(PlanningOptions& o) {
   // the table one process would.
   const learning::DistributedConfig dist = o.dist.config();
   std::unique_ptr<learning::ProcessGroup> group;
+  if (o.resume && o.episodes.empty()) IMAPSIM_FAIL("--resume needs --episodes FILE (the journal to continue)");
+  if (dist.enabled() && !o.episodes.empty())
+    IMAPSIM_FAIL("--episodes: one journal per process is not supported; run several ranks without it, or one "
+                 "process with --jobs N");
   if (dist.enabled()) {
     nlohmann::json fingerprint = {{"scenarios", o.config.scenarios}, {"planners", o.config.planners},
                                   {"worlds", o.config.worlds}, {"seeds", o.config.seeds},
@@ -88,7 +94,16 @@ int run_planning(PlanningOptions& o) {
   const bool root = !group || group->rank() == 0;
   if (root && !o.json.empty()) prepare_output_file(o.json, o.force);
   if (root && !o.convergence_png.empty()) prepare_output_file(o.convergence_png, o.force);
-  auto outcomes = eval::run_planning_episodes(o.config, [](const std::string& line) { std::cerr << line << "\n"; });
+  std::unique_ptr<eval::PlanningJournal> journal;
+  if (!o.episodes.empty())
+    journal = std::make_unique<eval::PlanningJournal>(o.episodes, eval::planning_fingerprint(o.config), o.resume,
+                                                      o.force);
+  auto outcomes = eval::run_planning_episodes(
+      o.config, journal ? journal->finished() : std::vector<eval::EpisodeOutcome>{},
+      [&](const eval::EpisodeOutcome& e) {
+        if (journal) journal->append(e);
+      },
+      [](const std::string& line) { std::cerr << line << "\n"; });
   if (group) {
     nlohmann::json mine = nlohmann::json::array();
     for (const auto& e : outcomes) mine.push_back(eval::outcome_json(e));
@@ -137,6 +152,10 @@ std::function<int()> add_eval_planning(CLI::App& eval) {
   sub->add_option("--set", o->sets, "Ego planner parameter for every scenario, KEY=VALUE (e.g. replan_every=5)");
   sub->add_option("--json", o->json, "Also write rows and episodes as JSON to this file");
   sub->add_option("--convergence-png", o->convergence_png, "Write the reward-per-iteration figure (ILF vs IBR)");
+  sub->add_option("--episodes", o->episodes,
+                  "Append every finished episode to this JSON Lines journal (flushed at once), for --resume");
+  sub->add_flag("--resume", o->resume,
+                "Continue the run whose --episodes journal this is: only the episodes it lacks are run");
   sub->add_flag("--force", o->force, "Overwrite existing output files");
   sub->add_option("--threads", o->threads, "Torch threads")->check(CLI::PositiveNumber);
   sub->add_option("--jobs", c.jobs, "Episodes run at once on threads (default 1; plan times then share the cores)")

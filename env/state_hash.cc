@@ -73,6 +73,12 @@ std::uint64_t step_result_hash(const StepResult& r) {
   return h.get();
 }
 
+std::uint64_t bytes_hash(std::string_view bytes) {
+  Fnv1a h;
+  h.bytes(bytes.data(), bytes.size());
+  return h.get();
+}
+
 std::string hash_hex(std::uint64_t hash) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(hash));

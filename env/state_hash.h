@@ -4,6 +4,7 @@
 // every double, flag and id, in a fixed order; no floating-point formatting involved).
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "env/env.h"
 #include "env/env_state.h"
@@ -19,6 +20,8 @@ std::uint64_t observations_hash(const AgentMap<Observation>& observations);
 // Observations, rewards, terminated/truncated flags and the infos' engine fields (not `extra`,
 // which carries wall-clock timings).
 std::uint64_t step_result_hash(const StepResult& result);
+// FNV-1a of raw bytes (e.g. a file's content, to tell whether it changed).
+std::uint64_t bytes_hash(std::string_view bytes);
 // 16 lower-case hex digits.
 std::string hash_hex(std::uint64_t hash);
 

@@ -5,10 +5,12 @@ imapsim_library(imapsim_prediction_eval
   PRIVATE_DEPS imapsim_sampp)
 imapsim_torch_pch(imapsim_prediction_eval)
 
-# The planner benchmark of `imapsim eval planning` (closed-loop episodes, task success).
+# The planner benchmark of `imapsim eval planning` (closed-loop episodes, task success, the
+# episode journal that lets an interrupted run resume).
 imapsim_library(imapsim_planning_eval
-  SOURCES planning_eval.cc
-  PUBLIC_DEPS imapsim_planners imapsim_app_support nlohmann_json::nlohmann_json)
+  SOURCES planning_eval.cc planning_journal.cc
+  PUBLIC_DEPS imapsim_planners imapsim_app_support nlohmann_json::nlohmann_json
+  PRIVATE_DEPS imapsim_render)
 
 # The 8 s closed-loop table of `imapsim eval closed-loop` (collision, offroad, ADE/FDE).
 imapsim_library(imapsim_closed_loop_eval

@@ -135,9 +135,16 @@ EpisodeOutcome run_episode(const PlanningEvalConfig& c, const std::string& yaml,
   return out;
 }
 
-bool has_adversarial_target(const std::string& yaml) {
+// What the enumeration needs of a scenario: the name its episodes carry, and whether it has an
+// adversarial target (then it also runs with the adversarial weight at 0).
+struct ScenarioInfo {
+  std::string name;
+  bool adversarial = false;
+};
+
+ScenarioInfo scenario_info(const std::string& yaml) {
   const EnvConfig env = EnvConfig::from_file(yaml);
-  return env.agents.ego.params.count("adversarial_target") > 0;
+  return {env.name.empty() ? yaml : env.name, env.agents.ego.params.count("adversarial_target") > 0};
 }
 
 }  // namespace
@@ -153,6 +160,13 @@ std::pair<std::string, std::string> planner_controller(const std::string& key) {
 
 std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
                                                   const std::function<void(const std::string&)>& log) {
+  return run_planning_episodes(c, {}, {}, log);
+}
+
+std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
+                                                  const std::vector<EpisodeOutcome>& finished,
+                                                  const std::function<void(const EpisodeOutcome&)>& on_episode,
+                                                  const std::function<void(const std::string&)>& log) {
   if (c.scenarios.empty()) IMAPSIM_FAIL("eval planning: no scenario given");
   if (c.seeds < 1) IMAPSIM_FAIL("eval planning: --seeds must be >= 1, got ", c.seeds);
   if (c.jobs < 1) IMAPSIM_FAIL("eval planning: --jobs must be >= 1, got ", c.jobs);
@@ -161,42 +175,71 @@ std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& c,
     IMAPSIM_FAIL("eval planning: shard ", c.shard_index, "/", c.shard_count, " is not a shard");
   struct Job {
     int index;
-    std::string yaml, planner, world;
+    std::string yaml, scenario, planner, world;
     std::uint64_t seed;
     bool control;
   };
   std::vector<Job> jobs;
   int index = 0;
   for (const auto& yaml : c.scenarios) {
-    const bool adversarial = c.adversarial_control && has_adversarial_target(yaml);
+    const ScenarioInfo info = scenario_info(yaml);
+    const bool adversarial = c.adversarial_control && info.adversarial;
     for (const auto& world : c.worlds)
       for (const auto& planner : c.planners)
         for (int s = 0; s < c.seeds; ++s)
           for (int control = 0; control <= (adversarial ? 1 : 0); ++control) {
             if (index % c.shard_count == c.shard_index)
-              jobs.push_back({index, yaml, planner, world, c.first_seed + static_cast<std::uint64_t>(s), control != 0});
+              jobs.push_back({index, yaml, info.name, planner, world, c.first_seed + static_cast<std::uint64_t>(s),
+                              control != 0});
             ++index;
           }
   }
+  // Episodes finished by an earlier run (a resumed journal) keep their outcomes; each must be
+  // the episode its index names now, or the journal belongs to another enumeration.
+  std::vector<EpisodeOutcome> out(jobs.size());
+  std::vector<bool> have(jobs.size(), false);
+  std::map<int, std::size_t> slot;  // episode index -> position in jobs
+  for (std::size_t k = 0; k < jobs.size(); ++k) slot[jobs[k].index] = k;
+  for (const EpisodeOutcome& f : finished) {
+    const auto it = slot.find(f.index);
+    if (it == slot.end()) IMAPSIM_FAIL("eval planning: finished episode ", f.index, " is not one of this run's episodes");
+    const Job& j = jobs[it->second];
+    if (f.scenario != j.scenario || f.planner != j.planner || f.world != j.world || f.seed != j.seed ||
+        f.adversarial_control != j.control)
+      IMAPSIM_FAIL("eval planning: finished episode ", f.index, " is ", f.scenario, " ", f.planner, " world=", f.world,
+                   " seed=", f.seed, ", but this run's episode ", f.index, " is ", j.scenario, " ", j.planner,
+                   " world=", j.world, " seed=", j.seed);
+    if (have[it->second]) IMAPSIM_FAIL("eval planning: finished episode ", f.index, " is given twice");
+    out[it->second] = f;
+    have[it->second] = true;
+  }
+  std::vector<std::size_t> pending;
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    if (!have[k]) pending.push_back(k);
+  if (log && pending.size() < jobs.size())
+    log(std::to_string(jobs.size() - pending.size()) + " of " + std::to_string(jobs.size()) +
+        " episodes already finished (resumed); running the other " + std::to_string(pending.size()));
   // Episodes are independent (each builds its own env, controllers and CEM generator), so they
   // run on `jobs` threads; the outcomes do not depend on the thread count (plan times do: the
   // threads share the cores).
-  std::vector<EpisodeOutcome> out(jobs.size());
-  std::mutex mutex;  // the progress count and the log
+  std::mutex mutex;  // the progress count, the journal and the log
   std::size_t done = 0;
+  const std::size_t before = jobs.size() - pending.size();
   const auto t0 = std::chrono::steady_clock::now();
-  run_jobs(c.jobs, jobs.size(), [&](std::size_t k) {
+  run_jobs(c.jobs, pending.size(), [&](std::size_t p) {
+    const std::size_t k = pending[p];
     const Job& j = jobs[k];
-    out[k] = run_episode(c, j.yaml, j.planner, j.world, j.seed, j.control);
-    out[k].index = j.index;
+    EpisodeOutcome o = run_episode(c, j.yaml, j.planner, j.world, j.seed, j.control);
+    o.index = j.index;
     std::lock_guard<std::mutex> lock(mutex);
+    out[k] = o;
     ++done;
+    if (on_episode) on_episode(o);
     if (!log) return;
-    const auto& o = out[k];
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::ostringstream line;
-    line << std::fixed << "[" << done << "/" << jobs.size() << ", ETA " << std::setprecision(0)
-         << elapsed / done * (jobs.size() - done) << " s] " << std::setprecision(2) << o.scenario << " " << j.planner
+    line << std::fixed << "[" << before + done << "/" << jobs.size() << ", ETA " << std::setprecision(0)
+         << elapsed / done * (pending.size() - done) << " s] " << std::setprecision(2) << o.scenario << " " << j.planner
          << " world=" << j.world << " seed=" << o.seed << (j.control ? " (adversarial weight 0)" : "") << ": "
          << (o.success ? "success" : "no success") << (o.collided ? ", collision" : "") << (o.offroad ? ", offroad" : "")
          << ", min dist " << o.min_distance_m << " m, " << o.plan_times_s.size() << " plans, median "

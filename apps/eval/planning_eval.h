@@ -77,6 +77,14 @@ struct PlanningRow {
 // Runs every episode, calling `log` with one line per finished episode.
 std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& config,
                                                   const std::function<void(const std::string&)>& log = {});
+// The same, but the episodes in `finished` (an earlier, interrupted run's: planning_journal.h)
+// are not run again: their outcomes are returned as given, and each must be the episode its
+// index names in this enumeration (Error otherwise). `on_episode` sees every newly finished
+// episode, one at a time.
+std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& config,
+                                                  const std::vector<EpisodeOutcome>& finished,
+                                                  const std::function<void(const EpisodeOutcome&)>& on_episode,
+                                                  const std::function<void(const std::string&)>& log = {});
 std::vector<PlanningRow> summarise(const PlanningEvalConfig& config, const std::vector<EpisodeOutcome>& outcomes);
 std::string format_planning_table(const std::vector<PlanningRow>& rows);
 nlohmann::json planning_json(const PlanningEvalConfig& config, const std::vector<PlanningRow>& rows,

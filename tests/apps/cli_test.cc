@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 #include "render/mp4_writer.h"
 #include "tests/support/test_data.h"
@@ -276,6 +278,53 @@ TEST(Cli, EvalPlanningOnSeveralThreadsGivesTheSameEpisodes) {
     return j.dump();
   };
   EXPECT_EQ(strip(nlohmann::json::parse(testing::read_file(two))), strip(nlohmann::json::parse(testing::read_file(one))));
+}
+
+TEST(Cli, EvalPlanningResumesAnInterruptedRunFromItsEpisodeJournal) {
+  const std::string args = "eval planning scenarios/lane_change.yaml scenarios/adversarial_stop.yaml --planners cv,ibr "
+                           "--worlds idm,log --steps 4 --set samples=16 --set iterations=3";
+  const fs::path journal = testing::temp_dir() / "episodes.jsonl", cut = testing::temp_dir() / "cut.jsonl";
+  const fs::path whole = testing::temp_dir() / "whole.json", resumed = testing::temp_dir() / "resumed.json";
+  const CliResult a = imapsim(args + " --force --episodes '" + journal.string() + "' --json '" + whole.string() + "'");
+  ASSERT_EQ(a.code, 0) << a.output;
+  // A header and 12 episodes (2 scenarios x 2 planners x 2 worlds, the adversarial one twice).
+  const std::string text = testing::read_file(journal);
+  std::vector<std::size_t> ends;
+  for (std::size_t k = 0; k < text.size(); ++k)
+    if (text[k] == '\n') ends.push_back(k + 1);
+  ASSERT_EQ(ends.size(), 13u);
+  // Interrupted after 4 episodes, in the middle of writing the 5th.
+  {
+    std::ofstream out(cut, std::ios::binary | std::ios::trunc);
+    out << text.substr(0, ends[4]) << text.substr(ends[4], 40);
+  }
+  const CliResult b = imapsim(args + " --resume --episodes '" + cut.string() + "' --json '" + resumed.string() + "'");
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_NE(b.output.find("dropping the unfinished last line"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("4 of 12 episodes already finished"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("[12/12, ETA 0 s]"), std::string::npos) << b.output;
+  EXPECT_EQ(b.output.find("[4/12"), std::string::npos) << "a finished episode ran again:\n" << b.output;
+  auto strip = [](nlohmann::json j) {  // everything but the measured times
+    for (auto& r : j["rows"]) r.erase("plan_time_median_s"), r.erase("plan_time_p95_s");
+    for (auto& e : j["episodes"]) e.erase("plan_time_median_s"), e.erase("wall_s");
+    return j.dump();
+  };
+  EXPECT_EQ(strip(nlohmann::json::parse(testing::read_file(resumed))),
+            strip(nlohmann::json::parse(testing::read_file(whole))));
+  // The completed journal holds every episode once: resuming it runs nothing.
+  const CliResult again = imapsim(args + " --resume --episodes '" + cut.string() + "'");
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_NE(again.output.find("12 of 12 episodes already finished"), std::string::npos) << again.output;
+  // Another run's settings are refused, naming what differs; nothing is overwritten unasked.
+  const CliResult other = imapsim(args + " --seeds 2 --resume --episodes '" + cut.string() + "'");
+  EXPECT_EQ(other.code, 1);
+  EXPECT_NE(other.output.find("seeds differ"), std::string::npos) << other.output;
+  const CliResult fresh = imapsim(args + " --episodes '" + cut.string() + "'");
+  EXPECT_EQ(fresh.code, 1);
+  EXPECT_NE(fresh.output.find("exists"), std::string::npos) << fresh.output;
+  const CliResult lone = imapsim(args + " --resume");
+  EXPECT_EQ(lone.code, 1);
+  EXPECT_NE(lone.output.find("--resume needs --episodes"), std::string::npos) << lone.output;
 }
 
 TEST(Cli, EvalPlanningPrintsOneRowPerPlannerAndWorld) {
