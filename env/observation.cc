@@ -88,6 +88,8 @@ struct ObservationBuilder::RoadIndex {
   struct CellOffset {
     int dx, dy;
     double lower_bound_m;  // distance from anywhere in the centre cell to anywhere in this cell
+    double lower_bound2;   // its square
+    int delta;             // dy * row length + dx: the cell's index relative to the centre's
   };
   static constexpr double kCell = 5.0;
   std::vector<Point> points;      // sorted by cell
@@ -99,10 +101,12 @@ struct ObservationBuilder::RoadIndex {
   // A road point's features after its geometry: the type's one-hot code and the present flag.
   static_assert(observation_kernels::kTailFloats == kRoadFeatures - 4);
   float type_tail[kNumRoadTypes][observation_kernels::kTailFloats] = {};
-  std::vector<int> cell_start;    // size nx*ny + 1
+  // The grid has a border of `pad` empty cells on every side, as wide as the farthest offset, so a
+  // query inside the grid reads its cells without bounds checks.
+  std::vector<int> cell_start;    // size (nx + 2 pad) * (ny + 2 pad) + 1
   std::vector<CellOffset> offsets;  // cells within the radius, by lower bound
   double min_x = 0, min_y = 0;
-  int nx = 0, ny = 0;
+  int nx = 0, ny = 0, pad = 0, row = 0;  // row: nx + 2 pad
 
   observation_kernels::Isa isa = observation_kernels::default_isa();
 
@@ -130,8 +134,10 @@ struct ObservationBuilder::RoadIndex {
     }
     nx = static_cast<int>((max_x - min_x) / kCell) + 1;
     ny = static_cast<int>((max_y - min_y) / kCell) + 1;
+    pad = static_cast<int>(std::ceil(radius_m / kCell)) + 1;
+    row = nx + 2 * pad;
     std::vector<int> cell_of(raw.size());
-    cell_start.assign(static_cast<std::size_t>(nx) * ny + 1, 0);
+    cell_start.assign(static_cast<std::size_t>(row) * (ny + 2 * pad) + 1, 0);
     for (std::size_t i = 0; i < raw.size(); ++i) {
       cell_of[i] = cell_index(cell_x(raw[i].p.x), cell_y(raw[i].p.y));
       ++cell_start[cell_of[i] + 1];
@@ -144,19 +150,19 @@ struct ObservationBuilder::RoadIndex {
     ys.assign(points.size() + kReadPast, 0.0);
     for (std::size_t i = 0; i < points.size(); ++i) xs[i] = points[i].p.x, ys[i] = points[i].p.y;
 
-    const int k = static_cast<int>(std::ceil(radius_m / kCell)) + 1;
-    for (int dy = -k; dy <= k; ++dy)
-      for (int dx = -k; dx <= k; ++dx) {
+    for (int dy = -pad; dy <= pad; ++dy)
+      for (int dx = -pad; dx <= pad; ++dx) {
         const double gx = kCell * std::max(0, std::abs(dx) - 1), gy = kCell * std::max(0, std::abs(dy) - 1);
         const double lb = std::hypot(gx, gy);
-        if (lb <= radius_m) offsets.push_back({dx, dy, lb});
+        if (lb <= radius_m) offsets.push_back({dx, dy, lb, lb * lb, dy * row + dx});
       }
     std::stable_sort(offsets.begin(), offsets.end(),
                      [](const CellOffset& a, const CellOffset& b) { return a.lower_bound_m < b.lower_bound_m; });
   }
   int cell_x(double x) const { return std::clamp(static_cast<int>((x - min_x) / kCell), 0, nx - 1); }
   int cell_y(double y) const { return std::clamp(static_cast<int>((y - min_y) / kCell), 0, ny - 1); }
-  int cell_index(int ix, int iy) const { return iy * nx + ix; }
+  // Of a cell of the unpadded grid (0 <= ix < nx, 0 <= iy < ny), or up to pad cells beyond it.
+  int cell_index(int ix, int iy) const { return (iy + pad) * row + ix + pad; }
 
   // Indices of the (at most) `max_points` nearest points within `radius_m` of p, in scan order,
   // in the first (returned) entries of `buffer`, which is only ever grown, so a reused one is not
@@ -250,17 +256,32 @@ struct ObservationBuilder::RoadIndex {
         prune_at = 2 * keep;
       }
     };
-    for (const CellOffset& o : offsets) {
-      // The relative margin keeps a point whose rounded distance equals the cutoff.
-      if (o.lower_bound_m * o.lower_bound_m > cutoff2 * (1.0 + 1e-6)) break;
-      const int ix = px + o.dx, iy = py + o.dy;
-      if (ix < 0 || iy < 0 || ix >= nx || iy >= ny) continue;
-      const int c = cell_index(ix, iy);
+    // The relative margin keeps a point whose rounded distance equals the cutoff.
+    double limit2 = cutoff2 * (1.0 + 1e-6);
+    auto add = [&](int c) {
       const int begin = cell_start[c], end = cell_start[c + 1];
-      if (begin == end) continue;
+      if (begin == end) return;
       batch[cells++] = {begin, end};
       batch_points += static_cast<std::size_t>(end - begin);
-      if (cells == kBatch || n + batch_points >= prune_at) flush();
+      if (cells == kBatch || n + batch_points >= prune_at) {
+        flush();
+        limit2 = cutoff2 * (1.0 + 1e-6);
+      }
+    };
+    if (px >= 0 && py >= 0 && px < nx && py < ny) {
+      // Every offset lands in the padded grid.
+      const int centre = cell_index(px, py);
+      for (const CellOffset& o : offsets) {
+        if (o.lower_bound2 > limit2) break;
+        add(centre + o.delta);
+      }
+    } else {
+      for (const CellOffset& o : offsets) {
+        if (o.lower_bound2 > limit2) break;
+        const int ix = px + o.dx, iy = py + o.dy;
+        if (ix < -pad || iy < -pad || ix >= nx + pad || iy >= ny + pad) continue;
+        add(cell_index(ix, iy));
+      }
     }
     if (cells > 0) flush();
     return n;
