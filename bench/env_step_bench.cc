@@ -219,6 +219,30 @@ void BM_ObservationBuild(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(agents.size()));
 }
 
+// The machine's own limit for the step with observations: only writing every simulated agent's
+// observation buffer (as many floats as ObservationBuilder::build writes, one buffer per agent as
+// Env::step keeps them), with nothing computed. At the default sizes an observation is 48 KB, so
+// a 36-vehicle step writes 1.7 MB: more than this machine's 2 MB L2 holds with anything else.
+void BM_ObservationWriteFloor(benchmark::State& state) {
+  const Scenario& s = scene_with_vehicles(static_cast<int>(state.range(0)));
+  const EnvConfig config = all_vehicles_simulated(s);
+  Env env(config, s);
+  env.reset(0);
+  const std::size_t agents = env.agents().size();
+  std::vector<std::vector<float>> out(agents, std::vector<float>(config.observation.size()));
+  float value = 0.0f;
+  for (auto _ : state) {
+    value += 1.0f;
+    for (auto& o : out) {
+      std::fill(o.begin(), o.end(), value);
+      benchmark::DoNotOptimize(o.data());
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(agents));
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(agents * out[0].size() * sizeof(float)));
+}
+
 // What a new environment costs: compiling the scene (re-centring, FCL road edges, road index,
 // logged paths) versus an Env on an already compiled, shared SceneModel (its workspace only).
 void BM_CompileSceneModel(benchmark::State& state) {
@@ -241,6 +265,7 @@ BENCHMARK(BM_ObservationBuild)
     ->ArgsProduct({{36}, {0, 1000}, {0, 1, 2}})
     ->ArgNames({"vehicles", "road_points", "kernels"})
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ObservationWriteFloor)->Arg(36)->ArgName("vehicles")->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CoreStepTiled)->Arg(1)->Arg(2)->Arg(4)->Arg(6)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CompileSceneModel)->Arg(36)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EnvOnSharedModel)->Arg(36)->Unit(benchmark::kMicrosecond);

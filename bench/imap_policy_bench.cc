@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <tuple>
 
@@ -183,6 +184,7 @@ bool fast_step_matches() {
 int profile(const std::string& dir) {
   torch::set_num_threads(1);
   for (const bool local : {false, true}) {
+  std::filesystem::create_directories(dir + (local ? "/local" : ""));  // the traces' folders
   auto& f = fixture(Variant::kMap, 128, local);
   c10::InferenceMode guard;
   auto run = [&](bool use_fast) {
@@ -211,6 +213,20 @@ int profile(const std::string& dir) {
   return 0;
 }
 
+// IMAPSIM_BENCH_FAST_STEPS=N: only N fast steps of the local map model, 128 x 8, one thread, and
+// no checks: a short, clean run for perf or callgrind (valgrind needs OPENBLAS_CORETYPE=Haswell
+// and ATEN_CPU_CAPABILITY=avx2, as it does not run AVX-512).
+int fast_steps_only(int n) {
+  torch::set_num_threads(1);
+  auto& f = fixture(Variant::kMap, 128, true);
+  c10::InferenceMode guard;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < n; ++k) benchmark::DoNotOptimize(f.net->step(f.states, f.attr, f.mask, f.hidden, f.map).mu.data_ptr<float>());
+  std::printf("%d fast steps, local map 128x8: %.3f ms each\n", n,
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / std::max(n, 1));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -220,6 +236,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (const char* dir = std::getenv("IMAPSIM_BENCH_PROFILE"); dir && *dir) return profile(dir);
+  if (const char* n = std::getenv("IMAPSIM_BENCH_FAST_STEPS"); n && *n) return fast_steps_only(std::atoi(n));
   const char* ob = std::getenv("OPENBLAS_NUM_THREADS");
   std::printf("OPENBLAS_NUM_THREADS=%s, torch %s\n", ob ? ob : "(unset)", TORCH_VERSION);
   if (!fast_step_matches()) {
