@@ -1,7 +1,8 @@
 // Planner cost: wall time of one plan() of ILF-MPC (Algorithm 1) and IBR-MPC (Algorithm 2) with
 // the IMAP policy predicting 8 agents, and of the non-interactive baseline (constant velocity),
 // at the paper's settings (M = 128 samples, 30 iterations, 5 s = 50 steps) and at a reduced
-// setting (M = 32, 10 iterations, 3 s = 30 steps). The machine's sgemm rate (torch::mm of
+// setting (M = 32, 10 iterations, 3 s = 30 steps), with the paper's architecture and with the
+// local one the shipped models use. The machine's sgemm rate (torch::mm of
 // 1024 x 1024 floats, 1 and 2 threads) is measured in the same binary so that plan times can be
 // related to the machine ("seconds per plan at X GFLOP/s").
 //
@@ -86,14 +87,19 @@ MpcConfig mpc_of(const Setting& s) {
   return c;
 }
 
-imap::ImapNet random_net() {
+// local: the architecture the shipped models use (agents/imap/imap_model.h: ImapConfig::local),
+// else the paper's letter; the local one costs about twice the FLOPs per step.
+imap::ImapNet random_net(bool local) {
   torch::manual_seed(11);
-  imap::ImapNet net(imap::ImapConfig{});
+  imap::ImapConfig config;
+  config.local = local;
+  imap::ImapNet net(config);
   net->eval();
   return net;
 }
 
-// range(0): 0 paper, 1 reduced; range(1): torch threads.
+// range(0): 0 paper, 1 reduced; range(1): torch threads; range(2) (ILF, IBR): 1 for the local
+// architecture.
 void run_plans(benchmark::State& state, Planner& planner, const PlanningProblem& problem, const Setting& s) {
   PlanResult r;
   for (auto _ : state) {
@@ -106,7 +112,8 @@ void run_plans(benchmark::State& state, Planner& planner, const PlanningProblem&
   state.counters["iters_to_1pct"] = iterations_to_within(r.record.elite_mean_rewards(), 0.01);
   state.counters["policy_steps"] = static_cast<double>(r.predictor_rows) * s.horizon;
   state.SetLabel("M " + std::to_string(s.samples) + ", iters " + std::to_string(s.iterations) + ", H " +
-                 std::to_string(s.horizon) + ", 8 agents, threads " + std::to_string(state.range(1)));
+                 std::to_string(s.horizon) + ", 8 agents, threads " + std::to_string(state.range(1)) +
+                 (state.range(2) != 0 ? ", local architecture" : ""));
 }
 
 void BM_IlfPlan(benchmark::State& state) {
@@ -115,10 +122,16 @@ void BM_IlfPlan(benchmark::State& state) {
   IlfConfig c;
   c.mpc = mpc_of(s);
   c.iterations = s.iterations;
-  IlfMpc planner(c, std::make_shared<imap::ImapPredictor>(random_net()));
+  IlfMpc planner(c, std::make_shared<imap::ImapPredictor>(random_net(state.range(2) != 0)));
   run_plans(state, planner, synthetic_problem(8), s);
 }
-BENCHMARK(BM_IlfPlan)->Args({0, 1})->Args({0, 2})->Args({1, 1})->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_IlfPlan)
+    ->ArgsProduct({{0}, {1, 2}, {0, 1}})
+    ->Args({1, 1, 0})
+    ->Args({1, 1, 1})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 void BM_IbrPlan(benchmark::State& state) {
   torch::set_num_threads(static_cast<int>(state.range(1)));
@@ -127,10 +140,14 @@ void BM_IbrPlan(benchmark::State& state) {
   c.mpc = mpc_of(s);
   c.outer_iterations = s.iterations;
   c.cem_iterations = 1;
-  IbrMpc planner(c, std::make_shared<imap::ImapPredictor>(random_net()));
+  IbrMpc planner(c, std::make_shared<imap::ImapPredictor>(random_net(state.range(2) != 0)));
   run_plans(state, planner, synthetic_problem(8), s);
 }
-BENCHMARK(BM_IbrPlan)->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_IbrPlan)
+    ->ArgsProduct({{0, 1}, {1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 
 // The non-interactive baseline: the same CEM and reward, constant-velocity predictions (the
 // cost of CEM sampling, the ego unicycle and the reward alone).
@@ -143,7 +160,7 @@ void BM_CvMpcPlan(benchmark::State& state) {
   IlfMpc planner(c, std::make_shared<learning::ConstantVelocityPredictor>());
   run_plans(state, planner, synthetic_problem(8), s);
 }
-BENCHMARK(BM_CvMpcPlan)->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+BENCHMARK(BM_CvMpcPlan)->Args({0, 1, 0})->Args({1, 1, 0})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
 }  // namespace
 
