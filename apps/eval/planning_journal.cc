@@ -78,6 +78,8 @@ PlanningJournal::PlanningJournal(const std::filesystem::path& path, const nlohma
     : path_(path) {
   const std::string name = path.string();
   if (!resume) {
+    if (!force && std::filesystem::exists(path))
+      IMAPSIM_FAIL(name, ": an episode journal already exists (--resume continues its run, --force starts over)");
     prepare_output_file(path, force);
     out_.open(path, std::ios::trunc);
     out_ << nlohmann::json{{kJournalKey, kJournalVersion}, {"fingerprint", fingerprint}}.dump() << "\n" << std::flush;

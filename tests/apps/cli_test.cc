@@ -321,7 +321,7 @@ TEST(Cli, EvalPlanningResumesAnInterruptedRunFromItsEpisodeJournal) {
   EXPECT_NE(other.output.find("seeds differ"), std::string::npos) << other.output;
   const CliResult fresh = imapsim(args + " --episodes '" + cut.string() + "'");
   EXPECT_EQ(fresh.code, 1);
-  EXPECT_NE(fresh.output.find("exists"), std::string::npos) << fresh.output;
+  EXPECT_NE(fresh.output.find("--resume continues its run"), std::string::npos) << fresh.output;
   const CliResult lone = imapsim(args + " --resume");
   EXPECT_EQ(lone.code, 1);
   EXPECT_NE(lone.output.find("--resume needs --episodes"), std::string::npos) << lone.output;
