@@ -1,5 +1,9 @@
 #include "apps/eval/planning_journal.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -81,6 +85,16 @@ PlanningJournal::PlanningJournal(const std::filesystem::path& path, const nlohma
     if (!force && std::filesystem::exists(path))
       IMAPSIM_FAIL(name, ": an episode journal already exists (--resume continues its run, --force starts over)");
     prepare_output_file(path, force);
+  }
+  // The lock comes before anything is truncated or read. (POSIX flock rather than a library: the
+  // standard library has no file locks, and the lock ends with the process however it ends.)
+  lock_.fd = ::open(name.c_str(), (resume ? O_RDONLY : O_RDWR | O_CREAT) | O_CLOEXEC, 0644);
+  if (lock_.fd < 0)
+    IMAPSIM_FAIL(name, resume ? ": --resume needs the episode journal of an earlier run, and it cannot be read"
+                              : ": cannot create the episode journal");
+  if (::flock(lock_.fd, LOCK_EX | LOCK_NB) != 0)
+    IMAPSIM_FAIL(name, ": another imapsim run is writing this episode journal (it holds the file's lock)");
+  if (!resume) {
     out_.open(path, std::ios::trunc);
     out_ << nlohmann::json{{kJournalKey, kJournalVersion}, {"fingerprint", fingerprint}}.dump() << "\n" << std::flush;
     if (!out_) IMAPSIM_FAIL(name, ": cannot write the episode journal");
@@ -140,6 +154,10 @@ PlanningJournal::PlanningJournal(const std::filesystem::path& path, const nlohma
   if (cut_short) std::filesystem::resize_file(path, keep_bytes);
   out_.open(path, std::ios::app);
   if (!out_) IMAPSIM_FAIL(name, ": cannot append to the episode journal");
+}
+
+PlanningJournal::FileLock::~FileLock() {
+  if (fd >= 0) ::close(fd);
 }
 
 void PlanningJournal::append(const EpisodeOutcome& outcome) {

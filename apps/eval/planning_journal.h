@@ -29,6 +29,8 @@ class PlanningJournal {
   // A new journal: Error when `path` exists and `force` is false. With `resume`, `path` must
   // exist and its header must equal `fingerprint`; its episodes are read (a last line cut short
   // by an interrupted write is dropped, with a warning on stderr) and new ones are appended.
+  // Either way the journal is locked (flock) for as long as this object lives: a second run on
+  // the same file (a resume started twice) is refused rather than interleaving its episodes.
   PlanningJournal(const std::filesystem::path& path, const nlohmann::json& fingerprint, bool resume, bool force);
 
   // The episodes the file held when it was opened (empty for a new journal).
@@ -38,6 +40,16 @@ class PlanningJournal {
 
  private:
   std::filesystem::path path_;
+  // The locked descriptor, closed (which releases the lock) when the journal goes, also when its
+  // constructor throws.
+  struct FileLock {
+    int fd = -1;
+    FileLock() = default;
+    FileLock(const FileLock&) = delete;
+    FileLock& operator=(const FileLock&) = delete;
+    ~FileLock();
+  };
+  FileLock lock_;
   std::ofstream out_;
   std::vector<EpisodeOutcome> finished_;
 };

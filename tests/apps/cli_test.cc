@@ -1,4 +1,8 @@
 // End-to-end tests of the imapsim binary, as a user runs it.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -322,6 +326,17 @@ TEST(Cli, EvalPlanningResumesAnInterruptedRunFromItsEpisodeJournal) {
   const CliResult fresh = imapsim(args + " --episodes '" + cut.string() + "'");
   EXPECT_EQ(fresh.code, 1);
   EXPECT_NE(fresh.output.find("--resume continues its run"), std::string::npos) << fresh.output;
+  // A second run on a journal in use (its lock held, here by this test) is refused.
+  {
+    const int fd = ::open(cut.c_str(), O_RDONLY);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+    const CliResult busy = imapsim(args + " --resume --episodes '" + cut.string() + "'");
+    ::close(fd);
+    EXPECT_EQ(busy.code, 1);
+    EXPECT_NE(busy.output.find("another imapsim run is writing this episode journal"), std::string::npos)
+        << busy.output;
+  }
   const CliResult lone = imapsim(args + " --resume");
   EXPECT_EQ(lone.code, 1);
   EXPECT_NE(lone.output.find("--resume needs --episodes"), std::string::npos) << lone.output;
