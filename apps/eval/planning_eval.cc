@@ -368,6 +368,12 @@ std::string format_planning_table(const std::vector<PlanningRow>& rows) {
   return s.str();
 }
 
+nlohmann::json success_rule_json(const PlanningEvalConfig& c) {
+  return {{"lane_tolerance_m", c.lane_tolerance_m},
+          {"heading_tolerance_rad", c.heading_tolerance_rad},
+          {"route_progress", c.route_progress}};
+}
+
 nlohmann::json planning_json(const PlanningEvalConfig& c, const std::vector<PlanningRow>& rows,
                              const std::vector<EpisodeOutcome>& outcomes) {
   const auto num = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
@@ -375,9 +381,7 @@ nlohmann::json planning_json(const PlanningEvalConfig& c, const std::vector<Plan
   j["scenarios"] = c.scenarios;
   j["seeds"] = c.seeds;
   j["first_seed"] = c.first_seed;
-  j["success_rule"] = {{"lane_tolerance_m", c.lane_tolerance_m},
-                       {"heading_tolerance_rad", c.heading_tolerance_rad},
-                       {"route_progress", c.route_progress}};
+  j["success_rule"] = success_rule_json(c);
   for (const auto& r : rows)
     j["rows"].push_back({{"planner", r.planner},
                          {"world", r.world},

@@ -87,6 +87,8 @@ std::vector<EpisodeOutcome> run_planning_episodes(const PlanningEvalConfig& conf
                                                   const std::function<void(const std::string&)>& log = {});
 std::vector<PlanningRow> summarise(const PlanningEvalConfig& config, const std::vector<EpisodeOutcome>& outcomes);
 std::string format_planning_table(const std::vector<PlanningRow>& rows);
+// The task-success thresholds of the config (in the table's JSON and the journal's fingerprint).
+nlohmann::json success_rule_json(const PlanningEvalConfig& config);
 nlohmann::json planning_json(const PlanningEvalConfig& config, const std::vector<PlanningRow>& rows,
                              const std::vector<EpisodeOutcome>& outcomes);
 

@@ -70,10 +70,7 @@ nlohmann::json planning_fingerprint(const PlanningEvalConfig& c) {
           {"world_model", c.world_model},
           {"ego_params", overrides},
           {"adversarial_control", c.adversarial_control},
-          {"success_rule",
-           {{"lane_tolerance_m", c.lane_tolerance_m},
-            {"heading_tolerance_rad", c.heading_tolerance_rad},
-            {"route_progress", c.route_progress}}},
+          {"success_rule", success_rule_json(c)},
           {"files", files}};
 }
 
