@@ -42,6 +42,7 @@ struct TrainOptions {
   std::string arch = "local";
   std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
   double brake_speed_exponent = 0.0;
+  double synthetic_followers = 0.0, synthetic_min_speed = 15.0;
   double headway_weight = 0.0, headway_time = 0.5, headway_gap = 1.0;
   bool brake_followers = false;
   double offroad_weight = 0.0, offroad_margin = 0.3;
@@ -104,6 +105,13 @@ Handler register_train(CLI::App& sub) {
       ->check(CLI::NonNegativeNumber);
   sub.add_flag("--brake-followers", o->brake_followers,
                "Braking leader: give the cars behind it an IDM-braked counterfactual target instead of none");
+  sub.add_option("--synthetic-followers", o->synthetic_followers,
+                 "Braking leader without a follower, at least --synthetic-min-speed fast: give it a synthetic IDM-braked "
+                 "follower (a copy of its motion 0.3-1.2 s behind it) with this probability (default 0: off)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub.add_option("--synthetic-min-speed", o->synthetic_min_speed,
+                 "Slowest leader that gets a synthetic follower, m/s (default 15)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--moving-weight", o->moving_weight, "Loss weight of agents moving at t0 (local: 3)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--collision-weight", o->collision_weight, "Weight of the overlap penalty (local: 5)")
@@ -147,6 +155,8 @@ Handler register_train(CLI::App& sub) {
     c.augment.brake_probability = o->brake_prob.value_or(r.brake_prob);
     c.augment.brake_followers = o->brake_followers;
     c.augment.brake_speed_exponent = o->brake_speed_exponent;
+    c.augment.synthetic_follower_probability = o->synthetic_followers;
+    c.augment.synthetic_follower_min_speed_mps = o->synthetic_min_speed;
     c.moving_weight = o->moving_weight.value_or(r.moving_weight);
     c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
     c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
@@ -178,7 +188,10 @@ Handler register_train(CLI::App& sub) {
                              {"force_probability", c.augment.force_probability},
                              {"brake_probability", c.augment.brake_probability},
                              {"brake_followers", c.augment.brake_followers},
-                             {"brake_speed_exponent", c.augment.brake_speed_exponent}, {"moving_weight", c.moving_weight},
+                             {"brake_speed_exponent", c.augment.brake_speed_exponent},
+                             {"synthetic_follower_probability", c.augment.synthetic_follower_probability},
+                             {"synthetic_follower_min_speed_mps", c.augment.synthetic_follower_min_speed_mps},
+                             {"moving_weight", c.moving_weight},
                              {"collision_weight", c.collision_weight},
                              {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
                              {"headway_gap_m", c.headway_gap_m},

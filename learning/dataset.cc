@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "learning/scene_tensors.h"
 #include "learning/nlls.h"
@@ -149,10 +150,60 @@ void drive_behind(float* follower, const float* leader, double follower_length_m
   }
 }
 
+// A synthetic follower (AugmentConfig::synthetic_follower_probability): a copy of `lead`'s logged
+// motion over the whole window, shifted back along its path by one car length plus a time
+// headway U[synthetic_headway_min_s, _max_s] x its t0 speed (straight back along its first
+// heading before the path's first sample). It takes the first free agent slot, or the farthest
+// agent's when the window is full. None when the leader is not valid over the whole window or
+// the copy would come within 4 m of another agent during the history (a car already there).
+std::optional<std::size_t> place_synthetic_follower(std::size_t lead, std::size_t agents, int max_agents, int steps,
+                                                    int h, std::mt19937_64* rng, const AugmentConfig& aug,
+                                                    float* attr, float* states, float* valid) {
+  auto state = [&](std::size_t ai, int k) { return states + (ai * steps + k) * kStateDim; };
+  const std::size_t slot = agents < static_cast<std::size_t>(max_agents) ? agents : max_agents - 1;
+  if (slot == 0 || slot == lead) return std::nullopt;
+  for (int k = 0; k < steps; ++k)
+    if (valid[lead * steps + k] < 0.5f) return std::nullopt;
+  std::vector<float> xs, ys;
+  std::vector<double> arc;
+  for (int k = 0; k < steps; ++k) {
+    xs.push_back(state(lead, k)[kX]), ys.push_back(state(lead, k)[kY]);
+    arc.push_back(k == 0 ? 0.0 : arc.back() + std::hypot(xs[k] - xs[k - 1], ys[k] - ys[k - 1]));
+  }
+  const double length_m = attr[lead * kAgentAttrDim];
+  const double headway_s = std::uniform_real_distribution<double>(aug.synthetic_headway_min_s, aug.synthetic_headway_max_s)(*rng);
+  const double behind_m = length_m + headway_s * state(lead, h)[kSpeed];
+  const float c0 = state(lead, 0)[kCos], s0 = state(lead, 0)[kSin];
+  std::vector<float> copy(static_cast<std::size_t>(steps) * kStateDim);
+  for (int k = 0; k < steps; ++k) {
+    float* q = copy.data() + k * kStateDim;
+    const double at = arc[k] - behind_m;
+    if (at >= 0.0) {
+      const PathPoint p = point_along(xs, ys, arc, at);
+      q[kX] = p.x, q[kY] = p.y, q[kCos] = p.c, q[kSin] = p.s;
+    } else {
+      q[kX] = static_cast<float>(xs[0] + at * c0), q[kY] = static_cast<float>(ys[0] + at * s0), q[kCos] = c0, q[kSin] = s0;
+    }
+    q[kSpeed] = state(lead, k)[kSpeed];
+  }
+  for (std::size_t j = 0; j < std::min(agents, static_cast<std::size_t>(max_agents)); ++j) {
+    if (j == lead || j == slot) continue;
+    for (int k = 0; k <= h; ++k) {
+      if (valid[j * steps + k] < 0.5f) continue;
+      const float* q = copy.data() + k * kStateDim;
+      if (std::hypot(q[kX] - state(j, k)[kX], q[kY] - state(j, k)[kY]) < 4.0) return std::nullopt;
+    }
+  }
+  std::copy(copy.begin(), copy.end(), state(slot, 0));
+  std::fill(valid + slot * steps, valid + (slot + 1) * steps, 1.0f);
+  std::copy(attr + lead * kAgentAttrDim, attr + (lead + 1) * kAgentAttrDim, attr + slot * kAgentAttrDim);
+  return slot;
+}
+
 }  // namespace
 
 void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* rng, const AugmentConfig& aug,
-                                 const float* attr, float* states, float* valid, float* forced) const {
+                                 float* attr, float* states, float* valid, float* forced) const {
   const auto& c = config_;
   const int steps = c.steps(), h = c.history_steps;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -183,9 +234,13 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
       if (f != leader && leads(state(f, h), state(leader, h), &ahead)) return true;
     return false;
   };
+  // A leader fast enough for a synthetic follower counts as followed.
+  auto can_get_synthetic = [&](std::size_t ai) {
+    return aug.synthetic_follower_probability > 0.0 && state(ai, h)[kSpeed] >= aug.synthetic_follower_min_speed_mps;
+  };
   std::vector<std::size_t> with_follower;
   for (std::size_t ai : braking_candidates)
-    if (followed(ai)) with_follower.push_back(ai);
+    if (followed(ai) || can_get_synthetic(ai)) with_follower.push_back(ai);
   const auto& pool = with_follower.empty() ? braking_candidates : with_follower;
   std::size_t pick = 0;
   if (aug.brake_speed_exponent > 0.0) {
@@ -196,6 +251,13 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
     pick = std::uniform_int_distribution<std::size_t>(0, pool.size() - 1)(*rng);
   }
   const std::size_t lead = pool[pick];
+  // A synthetic follower copies the leader's logged motion a time headway behind it, before the
+  // leader's future is rewritten; it is driven behind the braking leader below.
+  std::optional<std::size_t> synthetic;
+  if (can_get_synthetic(lead) && !followed(lead) && unit(*rng) < aug.synthetic_follower_probability) {
+    synthetic = place_synthetic_follower(lead, agents.size(), c.max_agents, steps, h, rng, aug, attr, states, valid);
+    if (synthetic) forced[*synthetic] = 0.0f;
+  }
   // The leader's logged path t0 .. t0 + horizon, and the same path driven at a decelerating speed.
   std::vector<float> xs, ys;
   std::vector<double> arc{0.0};
@@ -212,8 +274,13 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
     q[kX] = p.x, q[kY] = p.y, q[kCos] = p.c, q[kSin] = p.s;
     q[kSpeed] = static_cast<float>(std::max(0.0, v0 - decel * t));
   }
-  // The followers, nearest to a rewritten car first, so a chain brakes behind its own leader.
   std::vector<std::size_t> rewritten{lead};
+  if (synthetic) {
+    drive_behind(state(*synthetic, 0), state(lead, 0), attr[*synthetic * kAgentAttrDim], attr[lead * kAgentAttrDim], h,
+                 steps, aug);
+    rewritten.push_back(*synthetic);
+  }
+  // The followers, nearest to a rewritten car first, so a chain brakes behind its own leader.
   auto is_rewritten = [&](std::size_t ai) {
     return std::find(rewritten.begin(), rewritten.end(), ai) != rewritten.end();
   };

@@ -67,6 +67,16 @@ struct AugmentConfig {
   double brake_speed_exponent = 0.0;
   double brake_clear_m = 10.0;
   bool brake_followers = false;
+  // A braking leader at least synthetic_follower_min_speed_mps fast with no follower of its own
+  // gets, with this probability, a synthetic one: a copy of its logged motion one car length plus
+  // U[synthetic_headway_min_s, _max_s] x its speed behind it along its path, then driven behind
+  // it as brake_followers drives a real follower (the free agent slot, else the farthest agent's).
+  // Train holds a follower above 25 m/s in 0.5% of its windows, val in 5%: this makes fast
+  // following with a braking leader as common as fast leaders are (2.6% of train windows).
+  double synthetic_follower_probability = 0.0;
+  double synthetic_follower_min_speed_mps = 15.0;
+  double synthetic_headway_min_s = 0.3;
+  double synthetic_headway_max_s = 1.2;
   double follower_time_headway_s = 1.0;   // IDM's T
   double follower_min_gap_m = 2.0;        // IDM's s0
   double follower_accel_mps2 = 1.5;       // IDM's a
@@ -115,7 +125,7 @@ class WindowDataset {
   // Draws the teacher-forced agents of one window (and the braking curriculum), writing forced[]
   // and, for a braking leader, its new future states and the others' cleared targets.
   void force_agents(std::span<const int> agents, std::mt19937_64* rng, const AugmentConfig& aug,
-                    const float* attr, float* states, float* valid, float* forced) const;
+                    float* attr, float* states, float* valid, float* forced) const;
 
   WindowConfig config_;
   std::vector<SceneData> scenes_;

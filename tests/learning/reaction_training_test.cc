@@ -124,6 +124,63 @@ TEST(ReactionTraining, BrakeSpeedExponentFavoursTheFastLeader) {
   EXPECT_EQ(fast_braked(6.0, 60), 60);
 }
 
+// synthetic followers: a lone leader at 30 m/s, 20 m beside the parked ego (never a leader). With
+// the option it gets a copy of its own motion a car length plus 0.3-1.2 s behind it, in the free
+// slot, which then brakes behind it; without it, or when a real car follows, the slot stays empty.
+TEST(ReactionTraining, SyntheticFollowerCopiesTheFastLeaderBehindItAndBrakes) {
+  const int h = 10;
+  auto draw = [&](const Scenario& sc, double probability, int seed) {
+    WindowDataset d({sc}, testing::tiny_window(8, 30), 10, 10);
+    AugmentConfig aug;
+    aug.force_probability = 1.0, aug.force_agent_probability = 1.0, aug.force_ego_probability = 0.0;
+    aug.brake_probability = 1.0, aug.brake_followers = true, aug.synthetic_follower_probability = probability;
+    std::mt19937_64 rng(seed);
+    const std::size_t idx[] = {0};
+    return d.batch(idx, &rng, aug);
+  };
+  const Scenario lone = tiny_scene({{0, 20, 0, 0}, {-30, 0, 0, 30}});
+  const int steps = testing::tiny_window(8, 30).steps();
+  std::vector<double> headways;
+  for (int seed = 0; seed < 20; ++seed) {
+    const SceneTensors b = draw(lone, 1.0, seed);
+    auto at = [&](int agent, int k, int field) { return b.states[0][agent][k][field].item<double>(); };
+    ASSERT_EQ(b.valid[0][2].sum().item<float>(), static_cast<float>(steps)) << "seed " << seed;
+    EXPECT_EQ(b.forced[0][2].item<float>(), 0.0f);  // a target
+    EXPECT_TRUE(torch::equal(b.attr[0][2], b.attr[0][1]));
+    ASSERT_LT(at(1, steps - 1, kSpeed), 30.0 - 2.0 * 2.9);  // the leader braked
+    headways.push_back((at(1, h, kX) - at(2, h, kX) - 4.5) / 30.0);
+    for (int k = 0; k <= h; ++k) {
+      EXPECT_NEAR(at(2, k, kSpeed), 30.0, 1e-3);  // the leader's logged history, behind it
+      EXPECT_NEAR(at(2, k, kY), at(1, k, kY), 1e-4);
+      EXPECT_NEAR(at(2, k, kCos), 1.0, 1e-5);
+      if (k > 0) {
+        EXPECT_NEAR(at(2, k, kX) - at(2, k - 1, kX), 3.0, 1e-3);
+      }
+    }
+    for (int k = h + 1; k < steps; ++k) {
+      EXPECT_LE(at(2, k, kSpeed), at(2, k - 1, kSpeed) + 1e-5) << "step " << k;
+      EXPECT_GT(at(1, k, kX) - at(2, k, kX), 4.5) << "the synthetic follower reaches the leader at step " << k;
+    }
+    EXPECT_LT(at(2, steps - 1, kSpeed), 30.0 - 3.0);  // it braked behind the leader
+  }
+  EXPECT_GE(*std::min_element(headways.begin(), headways.end()), 0.3 - 1e-3);
+  EXPECT_LE(*std::max_element(headways.begin(), headways.end()), 1.2 + 1e-3);
+  EXPECT_GT(*std::max_element(headways.begin(), headways.end()) - *std::min_element(headways.begin(), headways.end()), 0.3);
+  // Off, the slot stays empty; a leader with a real follower (15 m behind) gets none.
+  EXPECT_EQ(draw(lone, 0.0, 1).valid[0][2].sum().item<float>(), 0.0f);
+  // (The real follower, unfollowed itself, may be drawn as the braking leader and get one.)
+  const Scenario pair = tiny_scene({{0, 20, 0, 0}, {-30, 0, 0, 30}, {-45, 0, 0, 30}});
+  int front_braked = 0;
+  for (int seed = 0; seed < 20; ++seed) {
+    const SceneTensors b = draw(pair, 1.0, seed);
+    if (b.states[0][1][steps - 1][kSpeed].item<double>() > 30.0 - 2.0 * 2.9) continue;
+    ++front_braked;
+    EXPECT_EQ(b.valid[0][3].sum().item<float>(), 0.0f) << "seed " << seed;
+    EXPECT_NEAR(b.states[0][2][h][kX].item<double>() - b.states[0][1][h][kX].item<double>(), -15.0, 1e-3);
+  }
+  EXPECT_GT(front_braked, 0);
+}
+
 // Two 4.5 x 2 m vehicles heading +x: attributes [1, 2, attr] and t0 states [1, 2, 5], the
 // second `ahead_m` in front of the first.
 std::pair<torch::Tensor, torch::Tensor> two_cars(double ahead_m, double speed_mps = 0.0) {
