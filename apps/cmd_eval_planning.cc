@@ -84,11 +84,8 @@ int run_planning(PlanningOptions& o) {
     IMAPSIM_FAIL("--episodes: one journal per process is not supported; run several ranks without it, or one "
                  "process with --jobs N");
   if (dist.enabled()) {
-    nlohmann::json fingerprint = {{"scenarios", o.config.scenarios}, {"planners", o.config.planners},
-                                  {"worlds", o.config.worlds}, {"seeds", o.config.seeds},
-                                  {"first_seed", o.config.first_seed}, {"steps", o.config.steps},
-                                  {"sets", o.sets}, {"world_model", o.config.world_model}};
-    group = std::make_unique<learning::ProcessGroup>(dist, fingerprint.dump());
+    // The journal's fingerprint: ranks with other settings, success rule or model files refuse to start.
+    group = std::make_unique<learning::ProcessGroup>(dist, eval::planning_fingerprint(o.config).dump());
     o.config.shard_index = dist.rank, o.config.shard_count = dist.world_size;
   }
   const bool root = !group || group->rank() == 0;
