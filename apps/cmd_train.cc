@@ -43,6 +43,8 @@ struct TrainOptions {
   std::optional<double> force_prob, brake_prob, moving_weight, collision_weight;
   double brake_speed_exponent = 0.0;
   double synthetic_followers = 0.0, synthetic_min_speed = 15.0;
+  int fast_window_repeats = 1;
+  double fast_window_speed = 20.0;
   double headway_weight = 0.0, headway_time = 0.5, headway_gap = 1.0;
   bool brake_followers = false;
   double offroad_weight = 0.0, offroad_margin = 0.3;
@@ -112,6 +114,11 @@ Handler register_train(CLI::App& sub) {
   sub.add_option("--synthetic-min-speed", o->synthetic_min_speed,
                  "Slowest leader that gets a synthetic follower, m/s (default 15)")
       ->check(CLI::NonNegativeNumber);
+  sub.add_option("--fast-window-repeats", o->fast_window_repeats,
+                 "Windows with a vehicle at least --fast-window-speed fast appear this many times per epoch (default 1)")
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--fast-window-speed", o->fast_window_speed, "Speed that makes a window fast, m/s (default 20)")
+      ->check(CLI::NonNegativeNumber);
   sub.add_option("--moving-weight", o->moving_weight, "Loss weight of agents moving at t0 (local: 3)")
       ->check(CLI::PositiveNumber);
   sub.add_option("--collision-weight", o->collision_weight, "Weight of the overlap penalty (local: 5)")
@@ -157,6 +164,8 @@ Handler register_train(CLI::App& sub) {
     c.augment.brake_speed_exponent = o->brake_speed_exponent;
     c.augment.synthetic_follower_probability = o->synthetic_followers;
     c.augment.synthetic_follower_min_speed_mps = o->synthetic_min_speed;
+    c.fast_window_repeats = o->fast_window_repeats;
+    c.fast_window_speed_mps = o->fast_window_speed;
     c.moving_weight = o->moving_weight.value_or(r.moving_weight);
     c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
     c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
@@ -191,6 +200,8 @@ Handler register_train(CLI::App& sub) {
                              {"brake_speed_exponent", c.augment.brake_speed_exponent},
                              {"synthetic_follower_probability", c.augment.synthetic_follower_probability},
                              {"synthetic_follower_min_speed_mps", c.augment.synthetic_follower_min_speed_mps},
+                             {"fast_window_repeats", c.fast_window_repeats},
+                             {"fast_window_speed_mps", c.fast_window_speed_mps},
                              {"moving_weight", c.moving_weight},
                              {"collision_weight", c.collision_weight},
                              {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
@@ -228,6 +239,12 @@ Handler register_train(CLI::App& sub) {
     learning::WindowDataset val(load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
     std::cerr << "train: " << train.size() << " windows from " << train.num_scenes() << " scenes; val: "
               << val.size() << " windows from " << val.num_scenes() << " scenes\n";
+    if (c.fast_window_repeats > 1) {
+      const std::size_t per_epoch = learning::epoch_windows(c, train).size();
+      std::cerr << "train: " << (per_epoch - train.size()) / (c.fast_window_repeats - 1) << " windows with a vehicle >= "
+                << c.fast_window_speed_mps << " m/s, each " << c.fast_window_repeats << " times: " << per_epoch
+                << " windows per epoch\n";
+    }
     std::vector<learning::EpochRecord> epochs;
     int best_epoch = -1;
     if (!is_sampp) {

@@ -407,6 +407,15 @@ std::vector<int> WindowDataset::window_agents(std::size_t i) const {
   return select_agents(sc, sc.ego_index, w.t0, config_);
 }
 
+double WindowDataset::fastest_vehicle_mps(std::size_t i) const {
+  const WindowRef& w = windows_.at(i);
+  const Scenario& sc = scenes_.at(static_cast<std::size_t>(w.scene)).scenario;
+  double fastest = 0.0;
+  for (int a : window_agents(i))
+    if (sc.tracks[a].type == AgentType::kVehicle) fastest = std::max(fastest, sc.tracks[a].velocity_mps[w.t0].norm());
+  return fastest;
+}
+
 SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt19937_64* rng,
                                   const AugmentConfig& augment) const {
   const auto& c = config_;

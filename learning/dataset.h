@@ -107,6 +107,8 @@ class WindowDataset {
   // Track indices of window i's agents without augmentation, in tensor order (the scene's ego
   // first, then the nearest others), as batch() lays them out.
   std::vector<int> window_agents(std::size_t i) const;
+  // The largest speed at t0 among window i's vehicles (0 without one).
+  double fastest_vehicle_mps(std::size_t i) const;
 
   // Builds the tensors of the given windows. With `rng`, applies `augment`; without, the
   // window is centred on the scene's ego with no perturbation. Deterministic for a given rng

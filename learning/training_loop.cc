@@ -140,6 +140,15 @@ void draw_progress(int epoch, int epochs, long done, long total, double loss, do
 
 }  // namespace
 
+std::vector<std::size_t> epoch_windows(const TrainLoopConfig& c, const WindowDataset& train) {
+  std::vector<std::size_t> out(train.size());
+  std::iota(out.begin(), out.end(), 0);
+  if (c.fast_window_repeats > 1)
+    for (std::size_t i = 0; i < train.size(); ++i)
+      if (train.fastest_vehicle_mps(i) >= c.fast_window_speed_mps) out.insert(out.end(), c.fast_window_repeats - 1, i);
+  return out;
+}
+
 void check_train_inputs(const TrainLoopConfig& c, const WindowDataset& train, const WindowDataset& val) {
   if (c.out.empty()) IMAPSIM_FAIL("train: no output path (--out)");
   if (train.size() == 0) IMAPSIM_FAIL("train: the training data holds no window with a 3 s future");
@@ -160,7 +169,9 @@ TrainHistory run_training(const TrainLoopConfig& c, const TrainHooks& hooks, con
   TrainHistory result;
   torch::optim::Adam opt(net.parameters(), torch::optim::AdamOptions(c.lr));
 
-  const long per_epoch_all = static_cast<long>((train.size() + c.batch_size - 1) / c.batch_size);
+  if (c.fast_window_repeats < 1) IMAPSIM_FAIL("train: --fast-window-repeats ", c.fast_window_repeats, " must be >= 1");
+  const std::vector<std::size_t> epoch_list = epoch_windows(c, train);
+  const long per_epoch_all = static_cast<long>((epoch_list.size() + c.batch_size - 1) / c.batch_size);
   const long per_epoch = c.steps_per_epoch > 0 ? std::min<long>(c.steps_per_epoch, per_epoch_all) : per_epoch_all;
   const long total = per_epoch * c.epochs;
   int first_epoch = 1;
@@ -202,8 +213,7 @@ TrainHistory run_training(const TrainLoopConfig& c, const TrainHooks& hooks, con
   const auto t_start = std::chrono::steady_clock::now();
   for (int epoch = first_epoch; epoch <= c.epochs; ++epoch) {
     const auto t_epoch = std::chrono::steady_clock::now();
-    std::vector<std::size_t> order(train.size());
-    std::iota(order.begin(), order.end(), 0);
+    std::vector<std::size_t> order = epoch_list;
     auto shuffle_rng = derived_rng(c.seed, static_cast<std::uint64_t>(epoch), 0);
     std::shuffle(order.begin(), order.end(), shuffle_rng);
     net.train();

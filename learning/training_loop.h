@@ -49,6 +49,11 @@ struct TrainLoopConfig {
   double offroad_weight = 0.0;
   double offroad_margin_m = 0.3;
   bool select_on_moving = false;
+  // Windows holding a vehicle at least fast_window_speed_mps fast at t0 appear this many times
+  // per epoch (1: once, as every window). Fast following is rare in WOMD train (a follower above
+  // 25 m/s in 0.5% of windows) and is where the policy still rear-ends (issue 11).
+  int fast_window_repeats = 1;
+  double fast_window_speed_mps = 20.0;
   std::uint64_t seed = 0;
   int threads = 1;           // torch intra-op threads (DESIGN: one was fastest)
   std::filesystem::path out;                   // best model; also out.ckpt and out.csv
@@ -97,6 +102,10 @@ struct TrainHistory {
 };
 
 // The checks a trainer makes before building anything (output guard, empty data, sizes).
+// The windows of one epoch before shuffling: every window once, plus fast_window_repeats - 1
+// more copies of each window with a fast vehicle.
+std::vector<std::size_t> epoch_windows(const TrainLoopConfig& c, const WindowDataset& train);
+
 void check_train_inputs(const TrainLoopConfig& config, const WindowDataset& train, const WindowDataset& val);
 // Runs (or resumes) the loop; config.augment is used as given. Deterministic for a seed and
 // thread count when the module was built right after torch::manual_seed(config.seed).

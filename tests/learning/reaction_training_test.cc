@@ -7,6 +7,7 @@
 #include "learning/dataset.h"
 #include "learning/featurize.h"
 #include "learning/losses.h"
+#include "learning/training_loop.h"
 #include "learning/torch_unicycle.h"
 #include "tests/support/tiny_scenes.h"
 
@@ -179,6 +180,24 @@ TEST(ReactionTraining, SyntheticFollowerCopiesTheFastLeaderBehindItAndBrakes) {
     EXPECT_NEAR(b.states[0][2][h][kX].item<double>() - b.states[0][1][h][kX].item<double>(), -15.0, 1e-3);
   }
   EXPECT_GT(front_braked, 0);
+}
+
+// fast_window_repeats: a scene at 10 m/s and one at 25 m/s, three windows each (t0 10-12).
+TEST(ReactionTraining, FastWindowsRepeatInTheEpoch) {
+  WindowDataset d({tiny_scene({{0, 0, 0, 10}, {0, 20, 0, 8}}), tiny_scene({{0, 0, 0, 25}, {0, 20, 0, 0}})},
+                  testing::tiny_window(8), 10, 12);
+  ASSERT_EQ(d.size(), 6u);
+  EXPECT_NEAR(d.fastest_vehicle_mps(0), 10.0, 1e-9);
+  EXPECT_NEAR(d.fastest_vehicle_mps(5), 25.0, 1e-9);
+  TrainLoopConfig c;
+  EXPECT_EQ(epoch_windows(c, d), (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));  // the default: each once
+  c.fast_window_repeats = 4;
+  const auto list = epoch_windows(c, d);
+  EXPECT_EQ(list.size(), 3u + 3u * 4u);
+  for (std::size_t i = 0; i < 6; ++i)
+    EXPECT_EQ(std::count(list.begin(), list.end(), i), i < 3 ? 1 : 4) << "window " << i;
+  c.fast_window_speed_mps = 30.0;
+  EXPECT_EQ(epoch_windows(c, d).size(), 6u);
 }
 
 // Two 4.5 x 2 m vehicles heading +x: attributes [1, 2, attr] and t0 states [1, 2, 5], the
