@@ -239,12 +239,6 @@ Handler register_train(CLI::App& sub) {
     learning::WindowDataset val(load_scenario_dir(o->val, o->max_files), c.window, 10, 60, o->val_stride);
     std::cerr << "train: " << train.size() << " windows from " << train.num_scenes() << " scenes; val: "
               << val.size() << " windows from " << val.num_scenes() << " scenes\n";
-    if (c.fast_window_repeats > 1) {
-      const std::size_t per_epoch = learning::epoch_windows(c, train).size();
-      std::cerr << "train: " << (per_epoch - train.size()) / (c.fast_window_repeats - 1) << " windows with a vehicle >= "
-                << c.fast_window_speed_mps << " m/s, each " << c.fast_window_repeats << " times: " << per_epoch
-                << " windows per epoch\n";
-    }
     std::vector<learning::EpochRecord> epochs;
     int best_epoch = -1;
     if (!is_sampp) {

@@ -186,7 +186,7 @@ std::optional<std::size_t> place_synthetic_follower(std::size_t lead, std::size_
     }
     q[kSpeed] = state(lead, k)[kSpeed];
   }
-  for (std::size_t j = 0; j < std::min(agents, static_cast<std::size_t>(max_agents)); ++j) {
+  for (std::size_t j = 0; j < agents; ++j) {  // select_agents keeps agents <= max_agents
     if (j == lead || j == slot) continue;
     for (int k = 0; k <= h; ++k) {
       if (valid[j * steps + k] < 0.5f) continue;

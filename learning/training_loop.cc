@@ -171,6 +171,10 @@ TrainHistory run_training(const TrainLoopConfig& c, const TrainHooks& hooks, con
 
   if (c.fast_window_repeats < 1) IMAPSIM_FAIL("train: --fast-window-repeats ", c.fast_window_repeats, " must be >= 1");
   const std::vector<std::size_t> epoch_list = epoch_windows(c, train);
+  if (c.fast_window_repeats > 1 && log && (!c.group || c.group->rank() == 0))
+    *log << "train: " << (epoch_list.size() - train.size()) / (c.fast_window_repeats - 1) << " windows with a vehicle >= "
+         << c.fast_window_speed_mps << " m/s, each " << c.fast_window_repeats << " times: " << epoch_list.size()
+         << " windows per epoch\n";
   const long per_epoch_all = static_cast<long>((epoch_list.size() + c.batch_size - 1) / c.batch_size);
   const long per_epoch = c.steps_per_epoch > 0 ? std::min<long>(c.steps_per_epoch, per_epoch_all) : per_epoch_all;
   const long total = per_epoch * c.epochs;
