@@ -58,6 +58,9 @@ struct Outcome {
   double final_speed = 0;      // follower speed at the end
   double hit_speed = std::nan("");  // follower speed at the first contact
   Vec2 at_3s{std::nan(""), std::nan("")};  // follower position 30 steps after the start
+  // --trace: per step from the start, the follower's speed and its signed box distance to the
+  // leader (NaN, written null, where either is absent), to see how the follower approaches a stopping leader.
+  std::vector<double> speed_mps, gap_m;
 };
 
 struct ProbeOptions {
@@ -72,6 +75,7 @@ struct ProbeOptions {
   double min_gap = 5.0, max_gap = 30.0, max_lateral = 2.0, max_heading = 0.3, min_speed = 1.0;
   int threads = 1;
   bool force = false;
+  bool trace = false;
 };
 
 std::vector<Pair> find_pairs(const Scenario& sc, int scene_index, const ProbeOptions& o) {
@@ -137,7 +141,15 @@ Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follow
   runner.run(0, -1, [&](Env& e) {
     const EnvState& st = e.state();
     if (st.present[p.follower] && st.step == o.start_step + 30) out.at_3s = st.agents[p.follower].position();
-    if (!st.present[p.follower] || !st.present[p.leader]) return;
+    if (!st.present[p.follower] || !st.present[p.leader]) {
+      if (o.trace) out.speed_mps.push_back(std::nan("")), out.gap_m.push_back(std::nan(""));
+      return;
+    }
+    if (o.trace) {
+      out.speed_mps.push_back(st.agents[p.follower].speed_mps);
+      out.gap_m.push_back(box_distance(agent_box(s, p.follower, st.agents[p.follower]),
+                                       agent_box(s, p.leader, st.agents[p.leader])));
+    }
     // Closest approach up to the first contact (after it the follower may drive through the
     // leader, as collisions do not terminate here).
     if (!out.rear_end)
@@ -279,6 +291,7 @@ int reactivity(const ProbeOptions& o) {
                    {"hit_by_others", x.hit_by_other}, {"final_speed_mps", x.final_speed},
                    {"paired_displacement_m", displacement[type][k]}};
       if (x.rear_end) row[type]["hit_speed_mps"] = x.hit_speed;
+      if (o.trace) row[type]["trace"] = {{"speed_mps", x.speed_mps}, {"gap_m", x.gap_m}};
     }
     rows.push_back(row);
   }
@@ -315,6 +328,9 @@ Handler register_bench(CLI::App& sub) {
   r->add_option("--start-step", o->start_step, "Start step (default 10, WOMD's current step)")->check(CLI::Range(10, 89));
   r->add_option("--threads", o->threads, "Torch threads (default 1)")->check(CLI::PositiveNumber);
   r->add_flag("--force", o->force, "Overwrite the JSON file");
+  r->add_flag("--trace", o->trace,
+              "With --json: each pair's per-step follower speed and box distance to the leader (trace.speed_mps, "
+              "trace.gap_m; null where either is absent)");
   return [o, r]() -> int {
     if (r->parsed()) return reactivity(*o);
     IMAPSIM_FAIL("unknown bench");

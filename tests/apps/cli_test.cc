@@ -202,6 +202,32 @@ TEST(Cli, EvalClosedLoopComparesControllersOnTheEmbeddedScene) {
   EXPECT_NE(no_model.output.find("--model"), std::string::npos) << no_model.output;
 }
 
+TEST(Cli, BenchReactivityTracesTheFollowerBehindItsBrakingLeader) {
+  const fs::path json = testing::temp_dir() / "react.json";
+  const CliResult r = imapsim("bench reactivity --data scenarios/womd --followers idm,constant_velocity --steps 40 --trace "
+                              "--json '" + json.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto j = nlohmann::json::parse(testing::read_file(json));
+  ASSERT_GT(j["pairs"].get<int>(), 0);
+  for (const auto& row : j["pair_results"]) {
+    const auto& idm = row["idm"]["trace"];
+    ASSERT_EQ(idm["speed_mps"].size(), 41u) << row["scene"];  // the reset state and 40 steps
+    ASSERT_EQ(idm["gap_m"].size(), 41u);
+    const double gap0 = idm["gap_m"][0].get<double>();
+    EXPECT_GT(gap0, 0.0);  // 5-30 m between centres: the boxes do not touch
+    EXPECT_NEAR(idm["speed_mps"][0].get<double>(), row["follower_speed_mps"].get<double>(), 1e-6);
+    // The IDM follower brakes behind the braking leader; constant velocity keeps its speed.
+    EXPECT_LT(idm["speed_mps"][40].get<double>(), idm["speed_mps"][0].get<double>() - 1.0) << row["scene"];
+    const auto& cv = row["constant_velocity"]["trace"]["speed_mps"];
+    EXPECT_NEAR(cv[40].get<double>(), cv[0].get<double>(), 1e-6);
+  }
+  // Without --trace the rows carry no trace.
+  ASSERT_EQ(imapsim("bench reactivity --data scenarios/womd --followers idm --steps 40 --force --json '" +
+                    json.string() + "'").code, 0);
+  const auto plain = nlohmann::json::parse(testing::read_file(json));
+  EXPECT_FALSE(plain["pair_results"][0]["idm"].contains("trace"));
+}
+
 TEST(Cli, EvalSimAgentsShardsMergeIntoTheWholeTable) {
   // The embedded scenes, with a sampled IMAP row: two shards merged print the unsharded table.
   const fs::path dir = testing::temp_dir();
