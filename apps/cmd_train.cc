@@ -47,6 +47,8 @@ struct TrainOptions {
   double fast_window_speed = 20.0;
   double headway_weight = 0.0, headway_time = 0.5, headway_gap = 1.0;
   bool brake_followers = false;
+  double follower_weight = 1.0;
+  std::string follower_target = "idm";
   double offroad_weight = 0.0, offroad_margin = 0.3;
   std::optional<std::string> select_on, map_selection;
   std::optional<int> t0_max;
@@ -107,6 +109,14 @@ Handler register_train(CLI::App& sub) {
       ->check(CLI::NonNegativeNumber);
   sub.add_flag("--brake-followers", o->brake_followers,
                "Braking leader: give the cars behind it an IDM-braked counterfactual target instead of none");
+  sub.add_option("--follower-target", o->follower_target,
+                 "Counterfactual followers' target: idm (the lower of the logged and the IDM speed behind the braked "
+                 "leader; default) or reaction (the logged speed less IDM's reaction to how the braked leader differs "
+                 "from its log)")
+      ->check(CLI::IsMember({"idm", "reaction"}));
+  sub.add_option("--follower-weight", o->follower_weight,
+                 "Loss weight of the counterfactual followers' braked targets, on top of --moving-weight (default 1)")
+      ->check(CLI::PositiveNumber);
   sub.add_option("--synthetic-followers", o->synthetic_followers,
                  "Braking leader without a follower, at least --synthetic-min-speed fast: give it a synthetic IDM-braked "
                  "follower (a copy of its motion 0.3-1.2 s behind it) with this probability (default 0: off)")
@@ -162,11 +172,13 @@ Handler register_train(CLI::App& sub) {
     c.augment.brake_probability = o->brake_prob.value_or(r.brake_prob);
     c.augment.brake_followers = o->brake_followers;
     c.augment.brake_speed_exponent = o->brake_speed_exponent;
+    c.augment.follower_reacts_to_change = o->follower_target == "reaction";
     c.augment.synthetic_follower_probability = o->synthetic_followers;
     c.augment.synthetic_follower_min_speed_mps = o->synthetic_min_speed;
     c.fast_window_repeats = o->fast_window_repeats;
     c.fast_window_speed_mps = o->fast_window_speed;
     c.moving_weight = o->moving_weight.value_or(r.moving_weight);
+    c.follower_weight = o->follower_weight;
     c.collision_weight = is_sampp ? 0.0 : o->collision_weight.value_or(r.collision_weight);
     c.headway_weight = is_sampp ? 0.0 : o->headway_weight;
     c.headway_time_s = o->headway_time, c.headway_gap_m = o->headway_gap;
@@ -203,6 +215,8 @@ Handler register_train(CLI::App& sub) {
                              {"fast_window_repeats", c.fast_window_repeats},
                              {"fast_window_speed_mps", c.fast_window_speed_mps},
                              {"moving_weight", c.moving_weight},
+                             {"follower_weight", c.follower_weight},
+                             {"follower_target", o->follower_target},
                              {"collision_weight", c.collision_weight},
                              {"headway_weight", c.headway_weight}, {"headway_time_s", c.headway_time_s},
                              {"headway_gap_m", c.headway_gap_m},

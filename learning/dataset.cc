@@ -112,10 +112,12 @@ struct FuturePath {
   }
 };
 
-// Rewrites `follower`'s future (states t0 + 1 ..) as its logged path driven at the lower of the
-// logged speed and the IDM speed behind `leader`'s (already rewritten) future. Lengths in m.
-void drive_behind(float* follower, const float* leader, double follower_length_m, double leader_length_m, int h,
-                  int steps, const AugmentConfig& aug) {
+// Rewrites `follower`'s future (states t0 + 1 ..) as its logged path driven behind `leader`'s
+// (already rewritten) future: at the lower of the logged speed and the IDM speed, or, with
+// aug.follower_reacts_to_change, at the logged speed less the reaction to how the rewritten
+// leader differs from `logged_leader` (its states before the rewrite). Lengths in m.
+void drive_behind(float* follower, const float* leader, const float* logged_leader, double follower_length_m,
+                  double leader_length_m, int h, int steps, const AugmentConfig& aug) {
   auto at = [&](auto* states, int k) { return states + k * kStateDim; };
   FuturePath path;
   for (int k = h; k < steps; ++k) {
@@ -126,22 +128,28 @@ void drive_behind(float* follower, const float* leader, double follower_length_m
   }
   const double dt = DynamicsConfig{}.dt_s, half_lengths = 0.5 * (follower_length_m + leader_length_m);
   const double sqrt_ab = std::sqrt(aug.follower_accel_mps2 * aug.follower_decel_mps2);
-  double travelled = 0.0, v = at(follower, h)[kSpeed];
+  double travelled = 0.0, v = at(follower, h)[kSpeed], deficit = 0.0;
+  // IDM's acceleration behind the car with state l (before the dynamics' bound).
+  auto idm_accel = [&](const float* l) {
+    const auto [leader_at, lateral] = path.project(l[kX], l[kY]);
+    if (std::abs(lateral) >= 2.5) return aug.follower_accel_mps2;  // no car ahead in the path: back towards the log
+    const double gap = leader_at - travelled - half_lengths;
+    const double desired = aug.follower_min_gap_m +
+                           std::max(0.0, v * aug.follower_time_headway_s + v * (v - l[kSpeed]) / (2.0 * sqrt_ab));
+    return gap > 0.1 ? aug.follower_accel_mps2 * (1.0 - (desired / gap) * (desired / gap)) : -1e3;
+  };
   for (int k = h + 1; k < steps; ++k) {
     const int i = k - h;
     const double logged_v = (path.arc[i] - path.arc[i - 1]) / dt;
-    const float* l = at(leader, k - 1);
-    const auto [leader_at, lateral] = path.project(l[kX], l[kY]);
-    double accel = aug.follower_accel_mps2;  // no car ahead in the path: back towards the log
-    if (std::abs(lateral) < 2.5) {
-      const double gap = leader_at - travelled - half_lengths;
-      const double desired = aug.follower_min_gap_m +
-                             std::max(0.0, v * aug.follower_time_headway_s + v * (v - l[kSpeed]) / (2.0 * sqrt_ab));
-      accel = gap > 0.1 ? aug.follower_accel_mps2 * (1.0 - (desired / gap) * (desired / gap))
-                        : -aug.follower_max_decel_mps2;
-      accel = std::max(accel, -aug.follower_max_decel_mps2);
+    double next_v = 0.0;
+    if (aug.follower_reacts_to_change) {
+      deficit += dt * std::max(0.0, idm_accel(at(logged_leader, k - 1)) - idm_accel(at(leader, k - 1)));
+      next_v = std::max(0.0, std::min(logged_v, std::max(logged_v - deficit, v - dt * aug.follower_max_decel_mps2)));
+      deficit = logged_v - next_v;
+    } else {
+      const double accel = std::max(idm_accel(at(leader, k - 1)), -aug.follower_max_decel_mps2);
+      next_v = std::clamp(v + dt * accel, 0.0, logged_v);
     }
-    const double next_v = std::clamp(v + dt * accel, 0.0, logged_v);
     travelled = std::min(travelled + 0.5 * (v + next_v) * dt, path.arc.back());
     v = next_v;
     float* q = at(follower, k);
@@ -203,7 +211,7 @@ std::optional<std::size_t> place_synthetic_follower(std::size_t lead, std::size_
 }  // namespace
 
 void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* rng, const AugmentConfig& aug,
-                                 float* attr, float* states, float* valid, float* forced) const {
+                                 float* attr, float* states, float* valid, float* forced, float* reacting) const {
   const auto& c = config_;
   const int steps = c.steps(), h = c.history_steps;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -258,6 +266,9 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
     synthetic = place_synthetic_follower(lead, agents.size(), c.max_agents, steps, h, rng, aug, attr, states, valid);
     if (synthetic) forced[*synthetic] = 0.0f;
   }
+  // Every agent's states before the rewrite: the reference a reacting follower compares with.
+  const std::vector<float> logged(states, states + static_cast<std::size_t>(c.max_agents) * steps * kStateDim);
+  auto logged_state = [&](std::size_t ai) { return logged.data() + ai * steps * kStateDim; };
   // The leader's logged path t0 .. t0 + horizon, and the same path driven at a decelerating speed.
   std::vector<float> xs, ys;
   std::vector<double> arc{0.0};
@@ -276,8 +287,8 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
   }
   std::vector<std::size_t> rewritten{lead};
   if (synthetic) {
-    drive_behind(state(*synthetic, 0), state(lead, 0), attr[*synthetic * kAgentAttrDim], attr[lead * kAgentAttrDim], h,
-                 steps, aug);
+    drive_behind(state(*synthetic, 0), state(lead, 0), logged_state(lead), attr[*synthetic * kAgentAttrDim],
+                 attr[lead * kAgentAttrDim], h, steps, aug);
     rewritten.push_back(*synthetic);
   }
   // The followers, nearest to a rewritten car first, so a chain brakes behind its own leader.
@@ -293,10 +304,11 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
         if (leads(state(f, h), state(l, h), &ahead) && ahead < nearest) nearest = ahead, follower = f, leader = l;
     }
     if (!std::isfinite(nearest)) break;
-    drive_behind(state(follower, 0), state(leader, 0), attr[follower * kAgentAttrDim], attr[leader * kAgentAttrDim],
-                 h, steps, aug);
+    drive_behind(state(follower, 0), state(leader, 0), logged_state(leader), attr[follower * kAgentAttrDim],
+                 attr[leader * kAgentAttrDim], h, steps, aug);
     rewritten.push_back(follower);
   }
+  for (std::size_t k = 1; k < rewritten.size(); ++k) reacting[rewritten[k]] = 1.0f;  // [0] is the leader
   const float clear2 = static_cast<float>(aug.brake_clear_m * aug.brake_clear_m);
   for (std::size_t ai = 0; ai < agents.size(); ++ai) {
     if (is_rewritten(ai) || forced[ai] > 0.5f) continue;
@@ -310,7 +322,7 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
 
 void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rng,
                                 const AugmentConfig& aug, float* states, float* valid, float* attr,
-                                float* points, float* pmask, float* forced) const {
+                                float* points, float* pmask, float* forced, float* reacting) const {
   const auto& c = config_;
   const Scenario& sc = sd.scenario;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -386,7 +398,7 @@ void WindowDataset::fill_window(const SceneData& sd, int t0, std::mt19937_64* rn
     }
   }
 
-  if (forced && chance(aug.force_probability)) force_agents(agents, rng, aug, attr, states, valid, forced);
+  if (forced && chance(aug.force_probability)) force_agents(agents, rng, aug, attr, states, valid, forced, reacting);
 
   // Map: the segments near the centre or near every agent's path (scene frame distances), up to
   // max_polylines, with the traffic lights of t0.
@@ -428,13 +440,14 @@ SceneTensors WindowDataset::batch(std::span<const std::size_t> indices, std::mt1
   out.map_points = torch::zeros({b, l, p, kMapPointDim});
   out.map_mask = torch::zeros({b, l, p});
   const bool forcing = rng && augment.force_probability > 0.0;
-  if (forcing) out.forced = torch::zeros({b, a});
+  if (forcing) out.forced = torch::zeros({b, a}), out.reacting = torch::zeros({b, a});
   for (long i = 0; i < b; ++i) {
     const WindowRef& w = windows_.at(indices[i]);
     fill_window(scenes_[w.scene], w.t0, rng, augment, out.states[i].data_ptr<float>(),
                 out.valid[i].data_ptr<float>(), out.attr[i].data_ptr<float>(),
                 out.map_points[i].data_ptr<float>(), out.map_mask[i].data_ptr<float>(),
-                forcing ? out.forced[i].data_ptr<float>() : nullptr);
+                forcing ? out.forced[i].data_ptr<float>() : nullptr,
+                forcing ? out.reacting[i].data_ptr<float>() : nullptr);
     // A non-finite number in a valid sample would silently poison training: name the scene.
     auto finite = [&](const torch::Tensor& t, const char* what) {
       if (!torch::isfinite(t[i]).all().item<bool>())

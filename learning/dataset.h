@@ -82,6 +82,16 @@ struct AugmentConfig {
   double follower_accel_mps2 = 1.5;       // IDM's a
   double follower_decel_mps2 = 2.0;       // IDM's comfortable b
   double follower_max_decel_mps2 = 5.0;   // the dynamics' bound
+  // How a counterfactual follower's target reacts. false: its logged path at the lower of the
+  // logged speed and the IDM speed behind the braked car ahead. At a human headway shorter than
+  // IDM's 1 s (most fast following: 0.7-0.9 s) that target brakes from the first step, before
+  // the leader has slowed, from a history that in the log leads to no braking at all. true
+  // (reaction only): the logged speed minus the integral of how much harder IDM brakes behind
+  // the braked leader than behind the logged one, both from the follower's driven state. The
+  // target is the log until the braked leader differs from its log, then brakes as hard as the
+  // closing speed asks (the difference is not capped; the speed falls by at most
+  // follower_max_decel_mps2).
+  bool follower_reacts_to_change = false;
   static AugmentConfig paper(bool nlls) { return {0.1, 0.1, 10.0, 0.8, nlls ? 0.1 : 0.0}; }
 };
 
@@ -123,11 +133,12 @@ class WindowDataset {
   };
   void fill_window(const SceneData& s, int t0, std::mt19937_64* rng, const AugmentConfig& aug,
                    float* states, float* valid, float* attr, float* points, float* pmask,
-                   float* forced) const;
+                   float* forced, float* reacting) const;
   // Draws the teacher-forced agents of one window (and the braking curriculum), writing forced[]
-  // and, for a braking leader, its new future states and the others' cleared targets.
+  // and, for a braking leader, its new future states, the others' cleared targets and, with
+  // brake_followers, its followers' braked targets (marked in reacting[]).
   void force_agents(std::span<const int> agents, std::mt19937_64* rng, const AugmentConfig& aug,
-                    float* attr, float* states, float* valid, float* forced) const;
+                    float* attr, float* states, float* valid, float* forced, float* reacting) const;
 
   WindowConfig config_;
   std::vector<SceneData> scenes_;

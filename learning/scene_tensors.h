@@ -28,6 +28,11 @@ struct SceneTensors {
   // Training only (AugmentConfig::force_probability): [B, A] 1 where the agent is teacher-forced
   // along states[:, :, current + 1 ..] during the rollout; undefined when nobody is.
   torch::Tensor forced;
+  // Training only, defined with `forced`: [B, A] 1 where the agent's target is a counterfactual
+  // follower's (AugmentConfig::brake_followers: its logged path driven IDM-braked behind a braking
+  // leader, synthetic followers included), the targets that teach a reaction
+  // (TrainLoopConfig::follower_weight).
+  torch::Tensor reacting;
 };
 
 }  // namespace imapsim::learning

@@ -38,6 +38,10 @@ struct TrainLoopConfig {
   // between rollout vehicles (collision_loss); selection of the kept epoch on moving vehicles'
   // val FDE instead of all agents'.
   double moving_weight = 1.0;
+  // Weight (on top of moving_weight) of the counterfactual followers' targets
+  // (SceneTensors::reacting): one or two agents of a window among ~16 are the ones that show how
+  // to brake behind a braking leader. 1: weighted as any agent.
+  double follower_weight = 1.0;
   double collision_weight = 0.0;
   // Weight of the time-headway penalty (headway_loss): a follower closer to the vehicle ahead in
   // its lane than headway_gap_m + speed * headway_time_s, IDM's desired gap. 0: off.

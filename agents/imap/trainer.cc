@@ -26,6 +26,7 @@ struct Forward {
 
 struct LossTerms {
   double huber_delta = 1.0, heading_weight = 1.0, moving_weight = 1.0, collision_weight = 0.0;
+  double follower_weight = 1.0;
   double headway_weight = 0.0, headway_time_s = 0.5, headway_gap_m = 1.0;
   double offroad_weight = 0.0, offroad_margin_m = 0.3;
 };
@@ -46,9 +47,11 @@ Forward forward(ImapNet& net, const learning::SceneTensors& batch, const learnin
   f.target = batch.states.narrow(2, current + 1, w.horizon);
   f.valid = batch.valid.narrow(2, current + 1, w.horizon) * enc.mask.unsqueeze(-1);
   if (forcing) f.valid = f.valid * (1.0 - batch.forced).unsqueeze(-1);  // no loss on given agents
-  if (lt.moving_weight != 1.0) {
+  const bool weigh_followers = lt.follower_weight != 1.0 && batch.reacting.defined();
+  if (lt.moving_weight != 1.0 || weigh_followers) {
     auto moving = (enc.state0.select(-1, learning::kSpeed) > 1.0).to(f.pred.scalar_type());
     auto weight = 1.0 + (lt.moving_weight - 1.0) * moving;
+    if (weigh_followers) weight = weight * (1.0 + (lt.follower_weight - 1.0) * batch.reacting);
     f.loss = learning::weighted_imitation_loss(f.pred, f.target, f.valid, weight, lt.huber_delta, lt.heading_weight);
   } else {
     f.loss = learning::imitation_loss(f.pred, f.target, f.valid, lt.huber_delta, lt.heading_weight);
@@ -65,8 +68,10 @@ Forward forward(ImapNet& net, const learning::SceneTensors& batch, const learnin
 }
 
 LossTerms loss_terms(const TrainConfig& c) {
-  return {c.huber_delta, c.heading_weight, c.moving_weight, c.collision_weight,
-          c.headway_weight, c.headway_time_s, c.headway_gap_m, c.offroad_weight, c.offroad_margin_m};
+  return {.huber_delta = c.huber_delta, .heading_weight = c.heading_weight, .moving_weight = c.moving_weight,
+          .collision_weight = c.collision_weight, .follower_weight = c.follower_weight,
+          .headway_weight = c.headway_weight, .headway_time_s = c.headway_time_s, .headway_gap_m = c.headway_gap_m,
+          .offroad_weight = c.offroad_weight, .offroad_margin_m = c.offroad_margin_m};
 }
 
 }  // namespace

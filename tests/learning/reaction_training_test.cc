@@ -52,8 +52,10 @@ TEST(ReactionTraining, ForcesOnlyAgentsWithAFullFutureAndBrakesALeader) {
   auto ego_valid = b.valid[0][0];
   EXPECT_EQ(ego_valid[h + 1].item<float>(), 1.0f);  // 15 m apart at first
   EXPECT_EQ(ego_valid[h + 20].item<float>(), 0.0f);
+  EXPECT_EQ(b.reacting.sum().item<float>(), 0.0f);  // without brake_followers no target is a follower's
   // Without rng (evaluation) nothing is forced.
   EXPECT_FALSE(d.batch(idx).forced.defined());
+  EXPECT_FALSE(d.batch(idx).reacting.defined());
 }
 
 // brake_followers: the ego 12 m behind the braking leader and a car 14 m behind the ego, all at
@@ -89,10 +91,48 @@ TEST(ReactionTraining, FollowersOfTheBrakingLeaderGetIdmBrakedTargets) {
   }
   EXPECT_LT(at(0, steps - 1, kSpeed), 8.0);  // it braked, where its log keeps 12 m/s
   EXPECT_LT(at(2, steps - 1, kSpeed), at(2, h, kSpeed));
+  // The followers' targets are marked as the ones that teach a reaction; the leader's is not.
+  ASSERT_TRUE(b.reacting.defined());
+  EXPECT_EQ(b.reacting[0][0].item<float>(), 1.0f);
+  EXPECT_EQ(b.reacting[0][1].item<float>(), 0.0f);
+  EXPECT_EQ(b.reacting[0][2].item<float>(), 1.0f);
   // Without the option the same draw clears the ego's targets that reach the leader instead.
   aug.brake_followers = false;
   std::mt19937_64 rng2(3);
   EXPECT_EQ(d.batch(idx, &rng2, aug).valid[0][0][steps - 1].item<float>(), 0.0f);
+}
+
+// follower_reacts_to_change, the same draw: the ego's target is its log (12 m/s) until the
+// braked leader has slowed, where the IDM target brakes from the first step (a 0.6 s headway is
+// shorter than IDM's 1 s); once the leader brakes it brakes too, and never into it.
+TEST(ReactionTraining, ReactingFollowerKeepsItsLogUntilTheLeaderDiffers) {
+  WindowDataset d({tiny_scene({{0, 0, 0, 12}, {12, 0, 0, 12}, {-14, 0, 0, 12}})}, testing::tiny_window(8, 30), 10, 10);
+  AugmentConfig aug;
+  aug.force_probability = 1.0, aug.force_agent_probability = 1.0, aug.force_ego_probability = 0.0;
+  aug.brake_probability = 1.0, aug.brake_followers = true;
+  const std::size_t idx[] = {0};
+  std::mt19937_64 rng(3), rng2(3);
+  const SceneTensors idm = d.batch(idx, &rng, aug);
+  aug.follower_reacts_to_change = true;
+  const SceneTensors b = d.batch(idx, &rng2, aug);
+  const int h = 10, steps = d.config().steps();
+  auto at = [&](const SceneTensors& t, int agent, int k, int field) { return t.states[0][agent][k][field].item<double>(); };
+  ASSERT_EQ(b.forced[0][1].item<float>(), 1.0f);
+  EXPECT_TRUE(torch::equal(b.states[0][1], idm.states[0][1]));  // the same braked leader
+  EXPECT_LT(at(idm, 0, h + 1, kSpeed), 12.0 - 0.05);           // IDM: brakes at once
+  EXPECT_NEAR(at(b, 0, h + 1, kSpeed), 12.0, 1e-4);            // reaction: the log
+  EXPECT_NEAR(at(b, 0, h + 1, kX) - at(b, 0, h, kX), 1.2, 1e-4);
+  double max_decel = 0.0;
+  for (int k = h + 1; k < steps; ++k) {
+    EXPECT_EQ(b.valid[0][0][k].item<float>(), 1.0f) << "step " << k;
+    EXPECT_LE(at(b, 0, k, kSpeed), at(b, 0, k - 1, kSpeed) + 1e-5) << "step " << k;
+    max_decel = std::max(max_decel, (at(b, 0, k - 1, kSpeed) - at(b, 0, k, kSpeed)) / 0.1);
+    EXPECT_GT(at(b, 1, k, kX) - at(b, 0, k, kX), 4.5) << "the ego's target overlaps the leader at step " << k;
+    EXPECT_GT(at(b, 0, k, kX) - at(b, 2, k, kX), 4.5) << "the last car overlaps the ego at step " << k;
+  }
+  EXPECT_LE(max_decel, aug.follower_max_decel_mps2 + 1e-3);
+  EXPECT_LT(at(b, 0, steps - 1, kSpeed), 8.0);  // it braked, where its log keeps 12 m/s
+  EXPECT_EQ(b.reacting[0][0].item<float>(), 1.0f);
 }
 
 // brake_speed_exponent: two leaders with a follower each, one pair at 5 m/s and one at 30 m/s.
@@ -147,6 +187,7 @@ TEST(ReactionTraining, SyntheticFollowerCopiesTheFastLeaderBehindItAndBrakes) {
     auto at = [&](int agent, int k, int field) { return b.states[0][agent][k][field].item<double>(); };
     ASSERT_EQ(b.valid[0][2].sum().item<float>(), static_cast<float>(steps)) << "seed " << seed;
     EXPECT_EQ(b.forced[0][2].item<float>(), 0.0f);  // a target
+    EXPECT_EQ(b.reacting[0][2].item<float>(), 1.0f);  // a follower's
     EXPECT_TRUE(torch::equal(b.attr[0][2], b.attr[0][1]));
     ASSERT_LT(at(1, steps - 1, kSpeed), 30.0 - 2.0 * 2.9);  // the leader braked
     headways.push_back((at(1, h, kX) - at(2, h, kX) - 4.5) / 30.0);

@@ -202,5 +202,26 @@ TEST(Trainer, LocalReactionRecipeTrainsAndLogsMapAttention) {
   fs::remove_all(out.parent_path());
 }
 
+// follower_weight weighs the counterfactual followers' braked targets and nothing else: without
+// brake_followers (no follower targets) it leaves the run bit for bit as it was; with them the
+// loss changes.
+TEST(Trainer, FollowerWeightActsOnlyOnCounterfactualFollowers) {
+  const fs::path out = testing::temp_dir() / "follower_weight" / "m.pt";
+  std::vector<Scenario> scenes;
+  for (double off : {0.0, 100.0}) scenes.push_back(tiny_scene({{0, 0, 0, 12}, {12, 0, 0, 12}, {-14, 0, 0, 12}}, 91, off));
+  WindowDataset train(scenes, tiny_window(), 10, 40, 5), val(scenes, tiny_window(), 10, 10);
+  auto loss_of = [&](bool followers, double weight) {
+    fs::remove_all(out.parent_path());
+    TrainConfig c = tiny_config(out);
+    c.augment.force_probability = 1.0, c.augment.force_agent_probability = 1.0, c.augment.force_ego_probability = 0.0;
+    c.augment.brake_probability = 1.0, c.augment.brake_followers = followers;
+    c.moving_weight = 3.0, c.follower_weight = weight;
+    return train_imap(c, train, val, nullptr).epochs.at(0).train_loss;
+  };
+  EXPECT_EQ(loss_of(false, 4.0), loss_of(false, 1.0));
+  EXPECT_NE(loss_of(true, 4.0), loss_of(true, 1.0));
+  fs::remove_all(out.parent_path());
+}
+
 }  // namespace
 }  // namespace imapsim::imap
