@@ -8,7 +8,8 @@
 // second of history. Each pair runs one episode per follower type (imap, constant_velocity,
 // log_replay, idm): the leader is replaced by an agent that brakes at --decel (4 m/s^2) to a stop
 // along its logged path; the follower is the ego (so the scene is centred on it, as the IMAP
-// policy was trained); every other agent log-replays. Collisions do not terminate anyone, so
+// policy was trained; `--centre leader` makes the braking leader the ego instead, as the planners
+// see the vehicles behind the ego); every other agent log-replays. Collisions do not terminate anyone, so
 // each episode runs its full length. Reported per follower type: the rear-end collision rate
 // (the follower's box overlaps the leader's at some step), the minimum signed box distance
 // between them up to the first contact (negative = penetration at that step), the follower's
@@ -76,6 +77,10 @@ struct ProbeOptions {
   int threads = 1;
   bool force = false;
   bool trace = false;
+  // "follower": the episode is centred on the follower (the scenario's ego), as the policy was
+  // trained. "leader": on the braking leader instead, with the follower one of the others, as the
+  // planners' predictor sees the vehicles that react to the ego.
+  std::string centre = "follower";
 };
 
 std::vector<Pair> find_pairs(const Scenario& sc, int scene_index, const ProbeOptions& o) {
@@ -116,13 +121,13 @@ ControllerSpec follower_spec(const std::string& type, const ProbeOptions& o) {
 Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follower_type, const ProbeOptions& o,
                  double leader_accel = 0.0) {
   Scenario sc = scene;
-  sc.ego_index = p.follower;  // the episode (and the policy's frame) is centred on the follower
+  const bool on_leader = o.centre == "leader";
+  sc.ego_index = on_leader ? p.leader : p.follower;  // the episode (and the policy's frame) is centred on it
   EnvConfig c;
   c.name = "reactivity";
   c.scene = sc.source;
   c.start_step = o.start_step;
   c.episode_steps = leader_accel > 0 ? 30 : o.steps;
-  c.agents.ego = follower_spec(follower_type, o);
   c.agents.others.name = kLogReplay;
   c.agents.rest.name = kLogReplay;
   ControllerSpec brake;
@@ -131,7 +136,13 @@ Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follow
     brake.params["accel_mps2"] = leader_accel;
   else
     brake.params["decel_mps2"] = o.decel;
-  c.agents.overrides[sc.tracks[p.leader].id] = brake;
+  if (on_leader) {
+    c.agents.ego = brake;
+    c.agents.overrides[sc.tracks[p.follower].id] = follower_spec(follower_type, o);
+  } else {
+    c.agents.ego = follower_spec(follower_type, o);
+    c.agents.overrides[sc.tracks[p.leader].id] = brake;
+  }
   c.termination.on_collision = false;
   Env env(c, std::move(sc));
   EpisodeRunner runner(env);
@@ -228,12 +239,13 @@ int reactivity(const ProbeOptions& o) {
                  return s.size();
                }()
             << " scenes\n"
-            << "leader brakes at " << o.decel << " m/s^2 to a stop; others log-replay; " << o.steps
+            << "leader brakes at " << o.decel << " m/s^2 to a stop; episode centred on the " << o.centre
+            << "; others log-replay; " << o.steps
             << " steps; torch threads " << o.threads << "\n";
   if (pairs.empty()) IMAPSIM_FAIL(o.data, ": no follower-leader pair found");
 
   nlohmann::json j;
-  j["data"] = o.data, j["model"] = o.model, j["mode"] = o.mode, j["decel_mps2"] = o.decel;
+  j["data"] = o.data, j["model"] = o.model, j["mode"] = o.mode, j["decel_mps2"] = o.decel, j["centre"] = o.centre;
   j["start_step"] = o.start_step, j["steps"] = o.steps, j["scenes_read"] = scenes.size();
   j["scenes_with_future"] = with_future, j["pairs"] = pairs.size();
   j["selection"] = {{"min_gap_m", o.min_gap}, {"max_gap_m", o.max_gap}, {"max_lateral_m", o.max_lateral},
@@ -328,6 +340,10 @@ Handler register_bench(CLI::App& sub) {
   r->add_option("--start-step", o->start_step, "Start step (default 10, WOMD's current step)")->check(CLI::Range(10, 89));
   r->add_option("--threads", o->threads, "Torch threads (default 1)")->check(CLI::PositiveNumber);
   r->add_flag("--force", o->force, "Overwrite the JSON file");
+  r->add_option("--centre", o->centre,
+                 "Centre each episode (the scenario's ego, the policy's frame) on the follower (default) or on the braking "
+                 "leader, the follower then being one of the others, as the planners see the vehicles behind the ego")
+      ->check(CLI::IsMember({"follower", "leader"}));
   r->add_flag("--trace", o->trace,
               "With --json: each pair's per-step follower speed and box distance to the leader (trace.speed_mps, "
               "trace.gap_m; null where either is absent)");

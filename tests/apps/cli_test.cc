@@ -221,6 +221,20 @@ TEST(Cli, BenchReactivityTracesTheFollowerBehindItsBrakingLeader) {
     const auto& cv = row["constant_velocity"]["trace"]["speed_mps"];
     EXPECT_NEAR(cv[40].get<double>(), cv[0].get<double>(), 1e-6);
   }
+  EXPECT_EQ(j["centre"], "follower");
+  // Centred on the braking leader, the follower is one of the others: IDM still brakes behind it.
+  const fs::path on_leader = testing::temp_dir() / "react_leader.json";
+  ASSERT_EQ(imapsim("bench reactivity --data scenarios/womd --followers idm --steps 40 --trace --centre leader --json '" +
+                    on_leader.string() + "'").code, 0);
+  const auto jl = nlohmann::json::parse(testing::read_file(on_leader));
+  EXPECT_EQ(jl["centre"], "leader");
+  ASSERT_EQ(jl["pairs"], j["pairs"]);
+  for (const auto& row : jl["pair_results"]) {
+    const auto& v = row["idm"]["trace"]["speed_mps"];
+    EXPECT_LT(v[40].get<double>(), v[0].get<double>() - 1.0) << row["scene"];
+    EXPECT_FALSE(row["idm"]["rear_end"].get<bool>()) << row["scene"];
+  }
+  EXPECT_NE(imapsim("bench reactivity --data scenarios/womd --followers idm --centre ego").code, 0);
   // Without --trace the rows carry no trace.
   ASSERT_EQ(imapsim("bench reactivity --data scenarios/womd --followers idm --steps 40 --force --json '" +
                     json.string() + "'").code, 0);
