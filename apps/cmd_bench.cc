@@ -156,16 +156,12 @@ Outcome run_pair(const Scenario& scene, const Pair& p, const std::string& follow
       if (o.trace) out.speed_mps.push_back(std::nan("")), out.gap_m.push_back(std::nan(""));
       return;
     }
-    if (o.trace) {
-      out.speed_mps.push_back(st.agents[p.follower].speed_mps);
-      out.gap_m.push_back(box_distance(agent_box(s, p.follower, st.agents[p.follower]),
-                                       agent_box(s, p.leader, st.agents[p.leader])));
-    }
+    const double gap = box_distance(agent_box(s, p.follower, st.agents[p.follower]),
+                                    agent_box(s, p.leader, st.agents[p.leader]));
+    if (o.trace) out.speed_mps.push_back(st.agents[p.follower].speed_mps), out.gap_m.push_back(gap);
     // Closest approach up to the first contact (after it the follower may drive through the
     // leader, as collisions do not terminate here).
-    if (!out.rear_end)
-      out.min_distance_m = std::min(out.min_distance_m, box_distance(agent_box(s, p.follower, st.agents[p.follower]),
-                                                                     agent_box(s, p.leader, st.agents[p.leader])));
+    if (!out.rear_end) out.min_distance_m = std::min(out.min_distance_m, gap);
     for (const auto& [a, b] : st.collision_pairs) {
       const bool with_follower = a == p.follower || b == p.follower;
       const bool with_leader = a == p.leader || b == p.leader;

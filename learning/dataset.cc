@@ -115,7 +115,7 @@ struct FuturePath {
 // Rewrites `follower`'s future (states t0 + 1 ..) as its logged path driven behind `leader`'s
 // (already rewritten) future: at the lower of the logged speed and the IDM speed, or, with
 // aug.follower_reacts_to_change, at the logged speed less the reaction to how the rewritten
-// leader differs from `logged_leader` (its states before the rewrite). Lengths in m.
+// leader differs from `logged_leader` (its states before the rewrite; read only then). Lengths in m.
 void drive_behind(float* follower, const float* leader, const float* logged_leader, double follower_length_m,
                   double leader_length_m, int h, int steps, const AugmentConfig& aug) {
   auto at = [&](auto* states, int k) { return states + k * kStateDim; };
@@ -266,9 +266,14 @@ void WindowDataset::force_agents(std::span<const int> agents, std::mt19937_64* r
     synthetic = place_synthetic_follower(lead, agents.size(), c.max_agents, steps, h, rng, aug, attr, states, valid);
     if (synthetic) forced[*synthetic] = 0.0f;
   }
-  // Every agent's states before the rewrite: the reference a reacting follower compares with.
-  const std::vector<float> logged(states, states + static_cast<std::size_t>(c.max_agents) * steps * kStateDim);
-  auto logged_state = [&](std::size_t ai) { return logged.data() + ai * steps * kStateDim; };
+  // Every agent's states before the rewrite: the reference a reacting follower compares with
+  // (only that target reads it).
+  std::vector<float> logged;
+  if (aug.follower_reacts_to_change)
+    logged.assign(states, states + static_cast<std::size_t>(c.max_agents) * steps * kStateDim);
+  auto logged_state = [&](std::size_t ai) -> const float* {
+    return logged.empty() ? nullptr : logged.data() + ai * steps * kStateDim;
+  };
   // The leader's logged path t0 .. t0 + horizon, and the same path driven at a decelerating speed.
   std::vector<float> xs, ys;
   std::vector<double> arc{0.0};
