@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <iostream>
+#include <vector>
 
 #include "agents/imap/imap_controller.h"
 #include "agents/imap/model_io.h"
@@ -335,8 +337,10 @@ TEST(PlannerController, ImapPredictionOfAFixedPlanEqualsTheImapControllerInTheEn
 
 TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
   // The lane-change scene with the shipped +Map model: an ego that brakes hard and one that
-  // accelerates must lead to different predicted trajectories of the vehicle behind it (the
-  // planners' interaction rests on this), while constant velocity predicts the same.
+  // accelerates must lead to different predicted trajectories of the vehicle that follows it in
+  // its lane (the planners' interaction rests on this). That vehicle is track 1057, 39 m behind
+  // the ego at 25 m/s (scenarios/lane_change.yaml): behind an ego braking at 4 m/s^2 it closes the
+  // gap within 3 s unless it brakes, behind one accelerating at 2 m/s^2 it need not.
   torch::set_num_threads(1);
   c10::InferenceMode guard;
   const auto loaded = imap::load_model_cached(imapsim::testing::source_dir() / "models/imap_map.pt");
@@ -359,19 +363,31 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
   imap::ImapPredictor predictor(loaded->net);
   predictor.prepare(ps, 30);
   const auto p = predictor.predict(ego);
-  // Rows behind the ego (x < 0 in the planning frame) within 30 m.
-  double largest = 0.0;
+  // Followers: rows behind the ego in its lane (the planning frame is the ego's: x < 0, |y| < 2 m)
+  // within 50 m. The vehicles 10-12 m behind the ego are in the lanes beside it; the policy
+  // answers them by 0.2-0.5 m, which is a neighbour's answer, not a follower's.
+  std::vector<long> followers;
   for (long k = 1; k < p.states.size(1); ++k) {
     const auto s0 = ps.scene.states[0][k][ps.current];
-    if (ps.scene.valid[0][k][ps.current].item<float>() < 0.5f || s0[0].item<float>() > 0.0f ||
-        s0[0].item<float>() < -30.0f)
-      continue;
-    largest = std::max(largest, (p.states[0][k] - p.states[1][k]).narrow(-1, 0, 2).norm(2, -1).max().item<double>());
+    const float x = s0[0].item<float>(), y = s0[1].item<float>();
+    if (ps.scene.valid[0][k][ps.current].item<float>() > 0.5f && x < 0.0f && x > -50.0f && std::abs(y) < 2.0f)
+      followers.push_back(k);
   }
-  std::cout << "largest reaction of a vehicle behind the ego over 3 s: " << largest << " m\n";
-  // The paper-letter +Map model moved it by 2 cm; the local model of session 4 by 0.38 m (the
-  // issue's goal of 1 m is not reached yet).
-  EXPECT_GT(largest, 0.2);
+  ASSERT_EQ(followers.size(), 1u) << "precondition: one vehicle follows the ego in its lane";
+  const long f = followers[0];
+  const long last = p.states.size(2) - 1;
+  const double reaction = (p.states[0][f] - p.states[1][f]).narrow(-1, 0, 2).norm(2, -1).max().item<double>();
+  const float speed_braking = p.states[0][f][last][4].item<float>(), speed_accelerating = p.states[1][f][last][4].item<float>();
+  const float gap_braking = ego[0][last][0].item<float>() - p.states[0][f][last][0].item<float>();
+  std::cout << "the follower's reaction over 3 s: " << reaction << " m; its speed after 3 s behind the braking ego "
+            << speed_braking << " m/s, behind the accelerating one " << speed_accelerating
+            << " m/s; its gap to the braking ego " << gap_braking << " m\n";
+  // The goal: the follower's predicted position moves by at least 1 m (the shipped +Map of
+  // session 12: 9.5 m; the paper-letter +Map moved the nearest vehicle behind the ego by 2 cm).
+  EXPECT_GT(reaction, 1.0);
+  // And it does so by braking: slower behind the braking ego, still behind it after 3 s.
+  EXPECT_LT(speed_braking, speed_accelerating - 2.0f);
+  EXPECT_GT(gap_braking, 5.0f);
 }
 
 TEST(SamppPredictor, DependsOnThePlanAndMasksTheEgo) {
