@@ -129,6 +129,10 @@ void drive_behind(float* follower, const float* leader, const float* logged_lead
   const double dt = DynamicsConfig{}.dt_s, half_lengths = 0.5 * (follower_length_m + leader_length_m);
   const double sqrt_ab = std::sqrt(aug.follower_accel_mps2 * aug.follower_decel_mps2);
   double travelled = 0.0, v = at(follower, h)[kSpeed], deficit = 0.0;
+  // Where the gap has gone, IDM's formula is undefined: ask for more braking than any bound allows,
+  // so the follower brakes at the cap that clips it below (and, for the reaction target, the
+  // deficit covers the rest of the logged speed).
+  constexpr double kGapGoneAccelMps2 = -1e3;
   // IDM's acceleration behind the car with state l (before the dynamics' bound).
   auto idm_accel = [&](const float* l) {
     const auto [leader_at, lateral] = path.project(l[kX], l[kY]);
@@ -136,7 +140,7 @@ void drive_behind(float* follower, const float* leader, const float* logged_lead
     const double gap = leader_at - travelled - half_lengths;
     const double desired = aug.follower_min_gap_m +
                            std::max(0.0, v * aug.follower_time_headway_s + v * (v - l[kSpeed]) / (2.0 * sqrt_ab));
-    return gap > 0.1 ? aug.follower_accel_mps2 * (1.0 - (desired / gap) * (desired / gap)) : -1e3;
+    return gap > 0.1 ? aug.follower_accel_mps2 * (1.0 - (desired / gap) * (desired / gap)) : kGapGoneAccelMps2;
   };
   for (int k = h + 1; k < steps; ++k) {
     const int i = k - h;
