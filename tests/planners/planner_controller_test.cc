@@ -383,7 +383,8 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
             << speed_braking << " m/s, behind the accelerating one " << speed_accelerating
             << " m/s; its gap to the braking ego " << gap_braking << " m\n";
   // The goal: the follower's predicted position moves by at least 1 m (the shipped +Map of
-  // session 12: 9.5 m; the paper-letter +Map moved the nearest vehicle behind the ego by 2 cm).
+  // session 17: 12.2 m, its stage 1 of session 12: 9.5 m; the paper-letter +Map moved the nearest
+  // vehicle behind the ego by 2 cm).
   EXPECT_GT(reaction, 1.0);
   // And it does so by braking: slower behind the braking ego, still behind it after 3 s.
   EXPECT_LT(speed_braking, speed_accelerating - 2.0f);
