@@ -365,7 +365,7 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
   const auto p = predictor.predict(ego);
   // Followers: rows behind the ego in its lane (the planning frame is the ego's: x < 0, |y| < 2 m)
   // within 50 m. The vehicles 10-12 m behind the ego are in the lanes beside it; the policy
-  // answers them by 0.2-0.5 m, which is a neighbour's answer, not a follower's.
+  // answers them by 0.15-0.5 m, which is a neighbour's answer, not a follower's.
   std::vector<long> followers;
   for (long k = 1; k < p.states.size(1); ++k) {
     const auto s0 = ps.scene.states[0][k][ps.current];
@@ -381,12 +381,13 @@ TEST(PlannerController, TheShippedPolicyPredictsReactionsToTheEgoPlan) {
   const float gap_braking = ego[0][last][0].item<float>() - p.states[0][f][last][0].item<float>();
   std::cout << "the follower's reaction over 3 s: " << reaction << " m; its speed after 3 s behind the braking ego "
             << speed_braking << " m/s, behind the accelerating one " << speed_accelerating
-            << " m/s; its gap to the braking ego " << gap_braking << " m\n";
+            << " m/s; its centre distance behind the braking ego " << gap_braking << " m\n";
   // The goal: the follower's predicted position moves by at least 1 m (the shipped +Map of
   // session 17: 12.2 m, its stage 1 of session 12: 9.5 m; the paper-letter +Map moved the nearest
   // vehicle behind the ego by 2 cm).
   EXPECT_GT(reaction, 1.0);
-  // And it does so by braking: slower behind the braking ego, still behind it after 3 s.
+  // And it does so by braking: slower behind the braking ego, and after 3 s its centre still more
+  // than 5 m (about a car length) behind the ego's.
   EXPECT_LT(speed_braking, speed_accelerating - 2.0f);
   EXPECT_GT(gap_braking, 5.0f);
 }
