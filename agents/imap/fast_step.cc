@@ -209,7 +209,9 @@ void FastImapStep::Weights::run_chunk(const Io& io, long s0, long s1, long a) co
 
 // e' = relu(e W_e + n_i W_i + n_j W_j + b); e <- (1 - beta) e + beta e', for the block's edges
 // [scenes, a, a, g] (shared by both architectures' InterGNN).
-void FastImapStep::Weights::damped_edge_update(long scenes, long a, const float* n, float* e, float* ni, float* nj,
+// Built twice, as local_input (fast_step_local.cc). intent_attention is not: its AVX-512 clone
+// was slower (0.45 -> 0.60 ms for 128 x 8), its per-head sums being 4 floats long.
+__attribute__((target_clones("avx512f", "default"))) void FastImapStep::Weights::damped_edge_update(long scenes, long a, const float* n, float* e, float* ni, float* nj,
                                                float* pre) const {
   const long rows = scenes * a, g = c.gnn_width;
   const float keep = static_cast<float>(1.0 - c.damping), mix = static_cast<float>(c.damping);
@@ -351,9 +353,7 @@ void FastImapStep::Weights::map_attention(const Io& io, long s0, long scenes, lo
     const long sc = s0 + s;
     const float* mm = io.map_mask + sc * l;
     float* lg = logits + s * a * l;
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(a), static_cast<int>(l),
-                static_cast<int>(e), 1.0f, q + s * a * e, static_cast<int>(e), io.key + sc * l * e,
-                static_cast<int>(e), 0.0f, lg, static_cast<int>(l));
+    gemm_nt(a, l, e, q + s * a * e, e, io.key + sc * l * e, e, 0.0f, lg, l);
     for (long i = 0; i < a; ++i)
       for (long k = 0; k < l; ++k) lg[i * l + k] = lg[i * l + k] / sqrt_e + (1.0f - mm[k]) * -1e9f;
   }

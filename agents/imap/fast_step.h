@@ -17,7 +17,7 @@
 // Everything in a policy step is independent between scenes, so here the whole step runs in one
 // at::parallel_for over chunks of scenes (torch's intra-op threads; each chunk calls
 // single-threaded BLAS on its own rows), with no per-op dispatch inside: every linear layer is
-// one cblas_sgemm on the chunk's rows (bias first, beta = 1, as ATen's addmm), each edge update
+// one GEMM on the chunk's rows (fast_gemm.h; bias first, beta = 1, as ATen's addmm), each edge update
 // one GEMM plus one fused loop (per-node terms, bias, ReLU, damping), each message one GEMM plus
 // one fused loop (ReLU, mask, mean over neighbours, damping); the edge encoder is applied per
 // node (W (p_j - p_i) / s = P_j - P_i, P = p W^T / s); attention (16 heads x 8 agents, and over

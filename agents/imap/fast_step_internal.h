@@ -2,14 +2,13 @@
 // Private to agents/imap: what fast_step.cc (the paper's architecture) and fast_step_local.cc
 // (the local one) share: in-place views of the module's linear layers, the GEMM helper, the
 // step's inputs and outputs as raw pointers, and FastImapStep::Weights.
-#include <cblas.h>
-
 #include <algorithm>
 #include <chrono>
 #include <vector>
 
 #include <torch/torch.h>
 
+#include "agents/imap/fast_gemm.h"
 #include "agents/imap/fast_step.h"
 
 namespace imapsim::imap {
@@ -76,9 +75,7 @@ inline void linear(long rows, const float* in, long ld_in, const Linear& l, floa
     for (long r = 0; r < rows; ++r) std::copy(l.bias, l.bias + l.n, out + r * ld_out);
     beta = 1.0f;
   }
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(rows), static_cast<int>(l.n),
-              static_cast<int>(l.k), 1.0f, in, static_cast<int>(ld_in), l.w, static_cast<int>(l.ld), beta, out,
-              static_cast<int>(ld_out));
+  gemm_nt(rows, l.n, l.k, in, ld_in, l.w, l.ld, beta, out, ld_out);
 }
 
 inline void relu_inplace(float* x, long n) {
@@ -95,9 +92,7 @@ inline bool weighted_map_values(const float* weights, const float* values, const
     std::fill(out, out + a * e, 0.0f);
     return false;
   }
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(a), static_cast<int>(e),
-              static_cast<int>(l), 1.0f, weights, static_cast<int>(l), values, static_cast<int>(e), 0.0f, out,
-              static_cast<int>(e));
+  gemm_nn(a, e, l, weights, l, values, e, 0.0f, out, e);
   return true;
 }
 

@@ -35,7 +35,10 @@ void softmax_inplace(float* v, long n) {
 
 }  // namespace
 
-void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long a, const float* x,
+// Built twice (target_clones, chosen once at load time): an AVX-512 clone, in which the per-pair
+// and per-segment loops below vectorise 16 wide (the 128 x 8 step 5.9 -> 5.5 ms on the 2-core
+// AVX-512 VM), and the portable one for every other CPU.
+__attribute__((target_clones("avx512f", "default"))) void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long a, const float* x,
                                         float* gi) const {
   const long rows = scenes * a, pairs = rows * a, e = c.embed, g = c.gnn_width, hd = c.hidden, r0 = s0 * a;
   const long l = io.points ? io.polylines : 0, p = io.points_per_segment;
@@ -44,7 +47,7 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   // Every take() below, counted by shape.
   Scratch scratch(storage, static_cast<std::size_t>(rows * (14 * e + 5 * g + 6 + kGeo) +
                                                     pairs * (kEdge + 3 + 2 * g + c.intent_heads) +
-                                                    rows * l * (kGeo + 1) + a * l * 2 + 2 * l * p + 2 * l));
+                                                    rows * l * (kGeo + 2) + a * l * 2 + 2 * l * p + 2 * l));
 
   StageTimer timer(8);
   // Skip path: No Interact.'s encoder, through the whole GRU input block (with its bias).
@@ -165,7 +168,8 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   // per segment (point 0 when none is valid, as in the torch path), the geometry in the agent's
   // frame; then the transcendentals in ATen's vectorised kernels, once for the whole block (per
   // scene, the three calls' dispatch cost more than their 512 elements); then per scene the
-  // geometry MLP unrolled over its 16 hidden units, the logits and the weighted values.
+  // geometry MLP unrolled over its 16 hidden units and the logits; one softmax for the block;
+  // then per scene the weighted values.
   float* q = scratch.take(rows * e);
   float* mapped = scratch.take(rows * e);
   float* px = scratch.take(l * p);
@@ -177,8 +181,10 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   for (auto& col : geo_all) col = scratch.take(scenes * pairs_m);
   float* seg_dist_all = scratch.take(scenes * pairs_m);
   float* score = scratch.take(pairs_m);
-  float* lg = scratch.take(pairs_m);
-  float* gsum = scratch.take(a * kGeo);
+  float* lg_t = scratch.take(pairs_m);
+  float* lg_all = scratch.take(rows * l);
+  float* gsum = scratch.take(rows * kGeo);
+  std::vector<char> has_map(static_cast<std::size_t>(scenes));
   linear(rows, inter, e, map_q, q, e);
   const float sqrt_e = static_cast<float>(std::sqrt(static_cast<double>(e)));
   const float map_prior_m = static_cast<float>(c.map_prior_m);
@@ -234,6 +240,8 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
   torch::from_blob(geo_all[0], {scenes * pairs_m}).tanh_();
   torch::from_blob(geo_all[1], {scenes * pairs_m}).tanh_();
   torch::from_blob(geo_all[4], {scenes * pairs_m}).exp_();
+  // Logits of every (agent, segment) pair of the block, then one softmax over the segments of
+  // all the block's rows (ATen's vectorised kernel), then the weighted values per scene.
   for (long sc = 0; sc < scenes; ++sc) {
     const long b = s0 + sc;
     const float* mm = io.map_mask + b * l;
@@ -251,26 +259,38 @@ void FastImapStep::Weights::local_input(const Io& io, long s0, long scenes, long
         score[m] += w2 * std::max(v, 0.0f);
       }
     }
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(a), static_cast<int>(l),
-                static_cast<int>(e), 1.0f, q + sc * a * e, static_cast<int>(e), io.key + b * l * e,
-                static_cast<int>(e), 0.0f, lg, static_cast<int>(l));
-    for (long i = 0; i < a; ++i) {
+    // q K^T computed as (K q^T)^T: the product then reads the scene's keys [l, e] as they are
+    // and transposes only q's a x e block (gemm_nt repacks its right-hand matrix).
+    gemm_nt(l, a, e, io.key + b * l * e, e, q + sc * a * e, e, 0.0f, lg_t, a);
+    float* lg = lg_all + sc * pairs_m;
+    for (long i = 0; i < a; ++i)
       for (long li = 0; li < l; ++li) {
         const long m = i * l + li;
-        lg[m] = lg[m] / sqrt_e + score[m] - seg_dist[m] / map_prior_m + (1.0f - mm[li]) * kMaskedLogit;
+        lg[m] = lg_t[li * a + i] / sqrt_e + score[m] - seg_dist[m] / map_prior_m + (1.0f - mm[li]) * kMaskedLogit;
       }
-      softmax_inplace(lg + i * l, l);
-    }
-    // out = w V + map_geo_value(sum_l w_l geo_l).
-    float* out = mapped + sc * a * e;
-    if (!weighted_map_values(lg, io.value + b * l * e, mm, a, l, e, out)) continue;
+  }
+  const auto weights = torch::softmax(torch::from_blob(lg_all, {rows, l}), -1);
+  const float* w_all = weights.data_ptr<float>();
+  // out = w V + map_geo_value(sum_l w_l geo_l) + bias, zero for a scene without a valid segment.
+  for (long sc = 0; sc < scenes; ++sc) {
+    const long b = s0 + sc;
+    const float* lg = w_all + sc * pairs_m;
+    has_map[sc] = weighted_map_values(lg, io.value + b * l * e, io.map_mask + b * l, a, l, e, mapped + sc * a * e);
     for (long i = 0; i < a; ++i)
       for (long f = 0; f < kGeo; ++f) {
+        const float* gf = geo_all[f] + sc * pairs_m + i * l;
         float sum = 0.0f;
-        for (long li = 0; li < l; ++li) sum += lg[i * l + li] * geo[f][i * l + li];
-        gsum[i * kGeo + f] = sum;
+        for (long li = 0; li < l; ++li) sum += lg[i * l + li] * gf[li];
+        gsum[(sc * a + i) * kGeo + f] = sum;
       }
-    linear(a, gsum, kGeo, map_geo_value, out, e, /*accumulate=*/true);
+  }
+  linear(rows, gsum, kGeo, map_geo_value, mapped, e, /*accumulate=*/true);
+  for (long sc = 0; sc < scenes; ++sc) {
+    float* out = mapped + sc * a * e;
+    if (!has_map[sc]) {
+      std::fill(out, out + a * e, 0.0f);
+      continue;
+    }
     for (long i = 0; i < a; ++i)
       for (long k = 0; k < e; ++k) out[i * e + k] += map_geo_value.bias[k];
   }

@@ -4,6 +4,8 @@
 // weight changes must reach the fast step.
 #include "agents/imap/fast_step.h"
 
+#include "agents/imap/fast_gemm.h"
+
 #include <gtest/gtest.h>
 
 #include "agents/imap/imap_model.h"
@@ -95,6 +97,21 @@ TEST_P(FastStepVariants, EqualsTheTorchStepOnPaddedBatchesOf1And5) {
     expect_fast_equals_torch<torch::NoGradGuard>(net, in);
     expect_fast_equals_torch<c10::InferenceMode>(net, in);
   }
+}
+
+// Both matrix-product paths of fast_gemm.h (the AVX-512 kernel where the CPU has it, and BLAS).
+TEST_P(FastStepVariants, EqualsTheTorchStepWithEitherGemmPath) {
+  torch::set_num_threads(1);
+  auto net = this->net();
+  const auto in = random_inputs(9, 8, 12, 6, 31);
+  const bool initial = fast::avx512_gemm_enabled();
+  for (const bool avx512 : {false, true}) {
+    SCOPED_TRACE(avx512);
+    fast::set_avx512_gemm_enabled(avx512);
+    EXPECT_EQ(fast::avx512_gemm_enabled(), avx512 && fast::avx512_gemm_supported());
+    expect_fast_equals_torch<c10::InferenceMode>(net, in);
+  }
+  fast::set_avx512_gemm_enabled(initial);
 }
 
 TEST_P(FastStepVariants, EqualsTheTorchStepAtOtherSizesAndOnTwoThreads) {

@@ -1,0 +1,35 @@
+#pragma once
+// The matrix products of the inference-only policy step (fast_step.cc, fast_step_local.cc):
+// row-major single-precision GEMMs with the step's shapes (a few hundred to a few thousand rows,
+// 2 to 192 columns, inner sizes 5 to 192).
+//
+// Why not only BLAS: Debian 12's OpenBLAS (0.3.21) runs its AVX2 kernels on processors it does
+// not know, and on some machines OPENBLAS_CORETYPE pins them there on purpose (its AVX-512
+// kernels of that release compute wrong results or crash on some processors). On the 2-core
+// AVX-512 development VM that is 110 GFLOP/s against about 200 for an AVX-512 kernel, and the
+// GEMMs are half of the policy step. So on a CPU with AVX-512F these products run in the
+// register-blocked kernel of fast_gemm.cc (selected at run time, one code path per machine);
+// elsewhere, or with IMAPSIM_FAST_GEMM=blas in the environment, they call cblas_sgemm.
+//
+// Exactness: each output is the product's sum over k in ascending order in one FMA chain,
+// then added to beta * C (as BLAS's C = alpha A B + beta C with alpha 1). The result of a row
+// depends only on that row's inputs, never on how many rows a call has or how a batch is split
+// between threads, so a step is deterministic for a given machine.
+namespace imapsim::imap::fast {
+
+// c[m, n] = a[m, k] w^T + beta c, with w row-major [n, k] (rows ldw floats apart): a linear
+// layer's weight used in place.
+void gemm_nt(long m, long n, long k, const float* a, long lda, const float* w, long ldw, float beta, float* c,
+             long ldc);
+// c[m, n] = a[m, k] b + beta c, with b row-major [k, n] (rows ldb floats apart).
+void gemm_nn(long m, long n, long k, const float* a, long lda, const float* b, long ldb, float beta, float* c,
+             long ldc);
+
+// Whether this CPU runs the AVX-512 kernel, and which path the calls above take (process-wide;
+// for the policy benchmark's before/after and the tests, which compare both paths). Setting it
+// to true on a CPU without AVX-512F has no effect.
+bool avx512_gemm_supported();
+void set_avx512_gemm_enabled(bool enabled);
+bool avx512_gemm_enabled();
+
+}  // namespace imapsim::imap::fast

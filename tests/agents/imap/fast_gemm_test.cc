@@ -1,0 +1,114 @@
+// The policy step's matrix products (agents/imap/fast_gemm.h) on both paths, against a
+// double-precision reference: every remainder of the 6-row and 16-column blocking, strided
+// operands, beta 0 / 1 / other; the AVX-512 path writes nothing outside its output block and
+// gives a row the same bits whatever the batch it is computed in.
+#include "agents/imap/fast_gemm.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace imapsim::imap::fast {
+namespace {
+
+struct Case {
+  long m, n, k;
+};
+
+std::vector<float> random_vector(std::size_t size, std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  std::vector<float> v(size);
+  for (auto& x : v) x = u(rng);
+  return v;
+}
+
+// Restores the process-wide path on scope exit.
+class GemmPath {
+ public:
+  explicit GemmPath(bool avx512) : initial_(avx512_gemm_enabled()) { set_avx512_gemm_enabled(avx512); }
+  ~GemmPath() { set_avx512_gemm_enabled(initial_); }
+
+ private:
+  bool initial_;
+};
+
+constexpr float kSentinel = 12345.0f;
+
+void check_case(const Case& c, bool transposed, float beta, std::mt19937& rng) {
+  SCOPED_TRACE(::testing::Message() << c.m << " x " << c.n << " x " << c.k << (transposed ? " nt" : " nn")
+                                    << " beta " << beta);
+  // Operands inside wider row-major buffers, as the step's column blocks of a weight.
+  const long lda = c.k + 3, ldb = transposed ? c.k + 2 : c.n + 5, ldc = c.n + 7;
+  const long b_rows = transposed ? c.n : c.k;
+  const auto a = random_vector(static_cast<std::size_t>(c.m * lda), rng);
+  const auto b = random_vector(static_cast<std::size_t>(b_rows * ldb), rng);
+  auto out = random_vector(static_cast<std::size_t>(c.m * ldc), rng);
+  for (long i = 0; i < c.m; ++i)
+    for (long j = c.n; j < ldc; ++j) out[i * ldc + j] = kSentinel;
+  const auto before = out;
+  if (transposed)
+    gemm_nt(c.m, c.n, c.k, a.data(), lda, b.data(), ldb, beta, out.data(), ldc);
+  else
+    gemm_nn(c.m, c.n, c.k, a.data(), lda, b.data(), ldb, beta, out.data(), ldc);
+  for (long i = 0; i < c.m; ++i) {
+    for (long j = 0; j < c.n; ++j) {
+      double ref = beta * static_cast<double>(before[i * ldc + j]);
+      for (long p = 0; p < c.k; ++p)
+        ref += static_cast<double>(a[i * lda + p]) * (transposed ? b[j * ldb + p] : b[p * ldb + j]);
+      ASSERT_NEAR(out[i * ldc + j], ref, 1e-5 * (1.0 + c.k)) << "row " << i << " column " << j;
+    }
+    for (long j = c.n; j < ldc; ++j) ASSERT_EQ(out[i * ldc + j], kSentinel) << "row " << i << " wrote column " << j;
+  }
+}
+
+std::vector<Case> cases() {
+  std::vector<Case> all;
+  for (long m : {1L, 5L, 6L, 7L, 13L, 100L})
+    for (long n : {1L, 2L, 15L, 16L, 17L, 64L, 65L, 130L, 192L})
+      for (long k : {1L, 5L, 11L, 64L}) all.push_back({m, n, k});
+  return all;
+}
+
+void check_all(bool avx512) {
+  GemmPath path(avx512);
+  std::mt19937 rng(7);
+  for (const auto& c : cases())
+    for (bool transposed : {false, true})
+      for (float beta : {0.0f, 1.0f, 0.5f}) check_case(c, transposed, beta, rng);
+}
+
+TEST(FastGemm, BlasPathMatchesTheReference) {
+  check_all(false);
+  EXPECT_FALSE(avx512_gemm_enabled() && !avx512_gemm_supported());
+}
+
+TEST(FastGemm, Avx512PathMatchesTheReferenceWhereTheCpuHasIt) {
+  if (!avx512_gemm_supported()) {
+    GemmPath path(true);
+    EXPECT_FALSE(avx512_gemm_enabled()) << "enabled on a CPU without AVX-512F";
+    GTEST_SKIP() << "this CPU has no AVX-512F: the kernel cannot run here (the BLAS path is tested above)";
+  }
+  GemmPath path(true);
+  ASSERT_TRUE(avx512_gemm_enabled());
+  check_all(true);
+}
+
+TEST(FastGemm, Avx512RowsDoNotDependOnTheBatch) {
+  if (!avx512_gemm_supported()) GTEST_SKIP() << "this CPU has no AVX-512F";
+  GemmPath path(true);
+  std::mt19937 rng(11);
+  const long m = 23, n = 70, k = 33;
+  const auto a = random_vector(static_cast<std::size_t>(m * k), rng);
+  const auto w = random_vector(static_cast<std::size_t>(n * k), rng);
+  std::vector<float> batch(static_cast<std::size_t>(m * n)), row(static_cast<std::size_t>(n));
+  gemm_nt(m, n, k, a.data(), k, w.data(), k, 0.0f, batch.data(), n);
+  for (long i = 0; i < m; ++i) {
+    gemm_nt(1, n, k, a.data() + i * k, k, w.data(), k, 0.0f, row.data(), n);
+    for (long j = 0; j < n; ++j) ASSERT_EQ(row[j], batch[i * n + j]) << "row " << i << " column " << j;
+  }
+}
+
+}  // namespace
+}  // namespace imapsim::imap::fast
