@@ -29,6 +29,7 @@ std::atomic<bool>& enabled_flag() {
   return enabled;
 }
 
+constexpr long kMinRowsToRepack = 48;
 constexpr long kLanes = 16;     // floats per 512-bit register
 constexpr long kRowBlock = 6;   // rows of one micro-tile
 constexpr long kColChunks = 4;  // registers of columns of one micro-tile: 6 x 64 outputs in 24
@@ -129,7 +130,9 @@ void gemm_nn(long m, long n, long k, const float* a, long lda, const float* b, l
 void gemm_nt(long m, long n, long k, const float* a, long lda, const float* w, long ldw, float beta, float* c,
              long ldc) {
   if (m <= 0 || n <= 0) return;
-  if (!avx512_gemm_enabled()) {
+  // Repacking w costs about as much as 48 rows of the product gain from the kernel: fewer rows
+  // (IBR-MPC's batches of one or two scenes) stay on BLAS, which reads w as it is.
+  if (!avx512_gemm_enabled() || m < kMinRowsToRepack) {
     cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(m), static_cast<int>(n),
                 static_cast<int>(k), 1.0f, a, static_cast<int>(lda), w, static_cast<int>(ldw), beta, c,
                 static_cast<int>(ldc));

@@ -8,13 +8,15 @@
 // kernels of that release compute wrong results or crash on some processors). On the 2-core
 // AVX-512 development VM that is 110 GFLOP/s against about 200 for an AVX-512 kernel, and the
 // GEMMs are half of the policy step. So on a CPU with AVX-512F these products run in the
-// register-blocked kernel of fast_gemm.cc (selected at run time, one code path per machine);
+// register-blocked kernel of fast_gemm.cc (selected at run time, one code path per machine;
+// gemm_nt keeps products of fewer than 48 rows on BLAS, see fast_gemm.cc);
 // elsewhere, or with IMAPSIM_FAST_GEMM=blas in the environment, they call cblas_sgemm.
 //
 // Exactness: each output is the product's sum over k in ascending order in one FMA chain,
-// then added to beta * C (as BLAS's C = alpha A B + beta C with alpha 1). The result of a row
-// depends only on that row's inputs, never on how many rows a call has or how a batch is split
-// between threads, so a step is deterministic for a given machine.
+// then added to beta * C (as BLAS's C = alpha A B + beta C with alpha 1). In the kernel the
+// result of a row depends only on that row's inputs, not on how many rows the call has; which
+// path a gemm_nt call takes depends on its row count, so a step is deterministic for a given
+// machine, batch and thread count (as it was with BLAS alone).
 namespace imapsim::imap::fast {
 
 // c[m, n] = a[m, k] w^T + beta c, with w row-major [n, k] (rows ldw floats apart): a linear

@@ -1,7 +1,8 @@
 // The policy step's matrix products (agents/imap/fast_gemm.h) on both paths, against a
 // double-precision reference: every remainder of the 6-row and 16-column blocking, strided
 // operands, beta 0 / 1 / other; the AVX-512 path writes nothing outside its output block and
-// gives a row the same bits whatever the batch it is computed in.
+// gives a row the same bits whatever the batch it is computed in (on the kernel's side of
+// gemm_nt's 48-row threshold).
 #include "agents/imap/fast_gemm.h"
 
 #include <gtest/gtest.h>
@@ -65,7 +66,7 @@ void check_case(const Case& c, bool transposed, float beta, std::mt19937& rng) {
 
 std::vector<Case> cases() {
   std::vector<Case> all;
-  for (long m : {1L, 5L, 6L, 7L, 13L, 100L})
+  for (long m : {1L, 5L, 6L, 7L, 13L, 48L, 53L, 100L})
     for (long n : {1L, 2L, 15L, 16L, 17L, 64L, 65L, 130L, 192L})
       for (long k : {1L, 5L, 11L, 64L}) all.push_back({m, n, k});
   return all;
@@ -95,18 +96,34 @@ TEST(FastGemm, Avx512PathMatchesTheReferenceWhereTheCpuHasIt) {
   check_all(true);
 }
 
+// gemm_nn always runs the kernel; gemm_nt from 48 rows on (fewer stay on BLAS).
 TEST(FastGemm, Avx512RowsDoNotDependOnTheBatch) {
   if (!avx512_gemm_supported()) GTEST_SKIP() << "this CPU has no AVX-512F";
   GemmPath path(true);
   std::mt19937 rng(11);
-  const long m = 23, n = 70, k = 33;
+  const long m = 123, n = 70, k = 33, part = 53;
   const auto a = random_vector(static_cast<std::size_t>(m * k), rng);
   const auto w = random_vector(static_cast<std::size_t>(n * k), rng);
-  std::vector<float> batch(static_cast<std::size_t>(m * n)), row(static_cast<std::size_t>(n));
+  std::vector<float> batch(static_cast<std::size_t>(m * n)), rows(static_cast<std::size_t>(part * n));
   gemm_nt(m, n, k, a.data(), k, w.data(), k, 0.0f, batch.data(), n);
+  for (long first : {0L, 1L, 7L, m - part}) {
+    gemm_nt(part, n, k, a.data() + first * k, k, w.data(), k, 0.0f, rows.data(), n);
+    for (long i = 0; i < part; ++i)
+      for (long j = 0; j < n; ++j)
+        ASSERT_EQ(rows[i * n + j], batch[(first + i) * n + j]) << "gemm_nt row " << first + i << " column " << j;
+  }
+  // b = w^T, row-major [k, n]: the same products through gemm_nn, one row at a time.
+  std::vector<float> b(static_cast<std::size_t>(k * n)), nn_batch(static_cast<std::size_t>(m * n)),
+      row(static_cast<std::size_t>(n));
+  for (long j = 0; j < n; ++j)
+    for (long p = 0; p < k; ++p) b[p * n + j] = w[j * k + p];
+  gemm_nn(m, n, k, a.data(), k, b.data(), n, 0.0f, nn_batch.data(), n);
   for (long i = 0; i < m; ++i) {
-    gemm_nt(1, n, k, a.data() + i * k, k, w.data(), k, 0.0f, row.data(), n);
-    for (long j = 0; j < n; ++j) ASSERT_EQ(row[j], batch[i * n + j]) << "row " << i << " column " << j;
+    gemm_nn(1, n, k, a.data() + i * k, k, b.data(), n, 0.0f, row.data(), n);
+    for (long j = 0; j < n; ++j) {
+      ASSERT_EQ(row[j], nn_batch[i * n + j]) << "gemm_nn row " << i << " column " << j;
+      ASSERT_EQ(row[j], batch[i * n + j]) << "gemm_nn and gemm_nt differ at row " << i << " column " << j;
+    }
   }
 }
 
