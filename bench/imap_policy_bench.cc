@@ -5,8 +5,8 @@
 // before agents/imap/fast_step.h) and by ImapNet::step ("fast": in inference mode it runs the
 // inference-only step of fast_step.h on the same weights); plus map encoding and the 30-step
 // rollout of 128 candidates (through ImapNet::step, so on the fast path); and the fast step with
-// each of its matrix-product paths (fast_gemm.h: BLAS, or the AVX-512 kernel) with those paths'
-// GEMM rates, so that one run gives the before/after and the machine's sgemm rate.
+// and without its AVX-512 kernels (avx512_switch.h), with both GEMM paths' rates, so that one run
+// gives the before/after and the machine's sgemm rate.
 // Counters: agent_steps/s (scenes x agents per step, per second); the time column is the
 // latency of one batched step. Target (issue 15): the +Map 128 x 8 step in at most 3 ms on one
 // thread.
@@ -37,6 +37,7 @@
 #include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
+#include "agents/imap/avx512_switch.h"
 #include "agents/imap/fast_gemm.h"
 #include "agents/imap/fast_step.h"
 #include "agents/imap/imap_model.h"
@@ -122,33 +123,34 @@ void step_args(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_ImapPolicyStep)->Apply(step_args)->Unit(benchmark::kMillisecond)->MinTime(0.5);
 
-// The fast step's matrix-product paths (agents/imap/fast_gemm.h), before/after in one run:
-// args variant, scenes, local architecture (0/1), AVX-512 kernel (0: BLAS, as before it; 1: the
-// kernel, skipped on a CPU without AVX-512F). One thread.
-void BM_ImapPolicyStepGemmPath(benchmark::State& state) {
+// The fast step with and without its AVX-512 kernels (avx512_switch.h: fast_gemm.h's GEMM and
+// fast_math.h's transcendentals), before/after in one run: args variant, scenes, local
+// architecture (0/1), kernels (0: BLAS and ATen, as before them; 1: AVX-512, skipped on a CPU
+// without AVX-512F). One thread.
+void BM_ImapPolicyStepKernels(benchmark::State& state) {
   const auto v = static_cast<Variant>(state.range(0));
   const long scenes = state.range(1);
   const bool local = state.range(2) != 0, avx512 = state.range(3) != 0;
-  if (avx512 && !fast::avx512_gemm_supported()) {
+  if (avx512 && !fast::avx512_kernels_supported()) {
     state.SkipWithError("this CPU has no AVX-512F");
     return;
   }
   torch::set_num_threads(1);
   auto& f = fixture(v, scenes, local);
-  const bool initial = fast::avx512_gemm_enabled();
-  fast::set_avx512_gemm_enabled(avx512);
+  const bool initial = fast::avx512_kernels_enabled();
+  fast::set_avx512_kernels_enabled(avx512);
   c10::InferenceMode guard;
   for (auto _ : state) {
     auto out = f.net->step(f.states, f.attr, f.mask, f.hidden, f.map);
     benchmark::DoNotOptimize(out.mu.data_ptr<float>());
   }
-  fast::set_avx512_gemm_enabled(initial);
+  fast::set_avx512_kernels_enabled(initial);
   state.counters["agent_steps/s"] =
       benchmark::Counter(static_cast<double>(scenes * kAgents), benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(std::string(local ? "local " : "paper ") + std::string(to_string(v)) + " " + std::to_string(scenes) +
-                 "x" + std::to_string(kAgents) + (avx512 ? " fast, AVX-512 GEMM" : " fast, BLAS GEMM") + ", threads 1");
+                 "x" + std::to_string(kAgents) + (avx512 ? " fast, AVX-512 kernels" : " fast, BLAS + ATen") + ", threads 1");
 }
-BENCHMARK(BM_ImapPolicyStepGemmPath)
+BENCHMARK(BM_ImapPolicyStepKernels)
     ->ArgsProduct({{static_cast<int>(Variant::kMap)}, {128, 1024}, {0, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
@@ -158,19 +160,19 @@ BENCHMARK(BM_ImapPolicyStepGemmPath)
 void BM_FastGemm(benchmark::State& state) {
   const long m = state.range(0), n = state.range(1), k = state.range(2);
   const bool avx512 = state.range(3) != 0;
-  if (avx512 && !fast::avx512_gemm_supported()) {
+  if (avx512 && !fast::avx512_kernels_supported()) {
     state.SkipWithError("this CPU has no AVX-512F");
     return;
   }
-  const bool initial = fast::avx512_gemm_enabled();
-  fast::set_avx512_gemm_enabled(avx512);
+  const bool initial = fast::avx512_kernels_enabled();
+  fast::set_avx512_kernels_enabled(avx512);
   std::vector<float> a(static_cast<std::size_t>(m * k), 0.5f), w(static_cast<std::size_t>(n * k), 0.25f),
       c(static_cast<std::size_t>(m * n));
   for (auto _ : state) {
     fast::gemm_nt(m, n, k, a.data(), k, w.data(), k, 1.0f, c.data(), n);
     benchmark::DoNotOptimize(c.data());
   }
-  fast::set_avx512_gemm_enabled(initial);
+  fast::set_avx512_kernels_enabled(initial);
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * m * n * k * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(avx512 ? "AVX-512 kernel" : "BLAS");
 }
@@ -298,8 +300,8 @@ int main(int argc, char** argv) {
   if (const char* n = std::getenv("IMAPSIM_BENCH_FAST_STEPS"); n && *n) return fast_steps_only(std::atoi(n));
   const char* ob = std::getenv("OPENBLAS_NUM_THREADS");
   const char* core = std::getenv("OPENBLAS_CORETYPE");
-  std::printf("OPENBLAS_NUM_THREADS=%s, OPENBLAS_CORETYPE=%s, torch %s, fast-step GEMM: %s\n", ob ? ob : "(unset)",
-              core ? core : "(unset)", TORCH_VERSION, fast::avx512_gemm_enabled() ? "AVX-512 kernel" : "BLAS");
+  std::printf("OPENBLAS_NUM_THREADS=%s, OPENBLAS_CORETYPE=%s, torch %s, fast-step kernels: %s\n", ob ? ob : "(unset)",
+              core ? core : "(unset)", TORCH_VERSION, fast::avx512_kernels_enabled() ? "AVX-512 kernels" : "BLAS + ATen");
   if (!fast_step_matches()) {
     std::fprintf(stderr, "imap_policy_bench: the fast step differs from ImapNet::step by more than 1e-5\n");
     return 1;

@@ -2,7 +2,7 @@
 # model file, the IMAP trainer (its hooks into learning/'s loop) and the `imap` controller.
 # LibTorch and the shared data pipeline come from imapsim_learning.
 imapsim_library(imapsim_imap
-  SOURCES imap_model.cc fast_step.cc fast_step_local.cc fast_gemm.cc rollout.cc trainer.cc model_io.cc
+  SOURCES imap_model.cc fast_step.cc fast_step_local.cc fast_gemm.cc fast_math.cc avx512_switch.cc rollout.cc trainer.cc model_io.cc
   PUBLIC_DEPS imapsim_learning imapsim_env_core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 imapsim_torch_pch(imapsim_imap)

@@ -1,33 +1,16 @@
 #include "agents/imap/fast_gemm.h"
 
+#include "agents/imap/avx512_switch.h"
+
 #include <cblas.h>
 #include <immintrin.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cstdlib>
-#include <string_view>
 #include <vector>
 
 namespace imapsim::imap::fast {
 
 namespace {
-
-bool cpu_has_avx512f() {
-  static const bool has = __builtin_cpu_supports("avx512f");
-  return has;
-}
-
-// IMAPSIM_FAST_GEMM=blas keeps every product on BLAS (to compare, or to rule the kernel out).
-bool blas_requested() {
-  const char* v = std::getenv("IMAPSIM_FAST_GEMM");
-  return v && std::string_view(v) == "blas";
-}
-
-std::atomic<bool>& enabled_flag() {
-  static std::atomic<bool> enabled{cpu_has_avx512f() && !blas_requested()};
-  return enabled;
-}
 
 constexpr long kMinRowsToRepack = 48;
 constexpr long kLanes = 16;     // floats per 512-bit register
@@ -114,14 +97,10 @@ void avx512_gemm_nn(long m, long n, long k, const float* a, long lda, const floa
 
 }  // namespace
 
-bool avx512_gemm_supported() { return cpu_has_avx512f(); }
-void set_avx512_gemm_enabled(bool enabled) { enabled_flag().store(enabled && cpu_has_avx512f()); }
-bool avx512_gemm_enabled() { return enabled_flag().load(std::memory_order_relaxed); }
-
 void gemm_nn(long m, long n, long k, const float* a, long lda, const float* b, long ldb, float beta, float* c,
              long ldc) {
   if (m <= 0 || n <= 0) return;
-  if (avx512_gemm_enabled()) return avx512_gemm_nn(m, n, k, a, lda, b, ldb, beta, c, ldc);
+  if (avx512_kernels_enabled()) return avx512_gemm_nn(m, n, k, a, lda, b, ldb, beta, c, ldc);
   cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(m), static_cast<int>(n),
               static_cast<int>(k), 1.0f, a, static_cast<int>(lda), b, static_cast<int>(ldb), beta, c,
               static_cast<int>(ldc));
@@ -132,7 +111,7 @@ void gemm_nt(long m, long n, long k, const float* a, long lda, const float* w, l
   if (m <= 0 || n <= 0) return;
   // Repacking w costs about as much as 48 rows of the product gain from the kernel: fewer rows
   // (IBR-MPC's batches of one or two scenes) stay on BLAS, which reads w as it is.
-  if (!avx512_gemm_enabled() || m < kMinRowsToRepack) {
+  if (!avx512_kernels_enabled() || m < kMinRowsToRepack) {
     cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(m), static_cast<int>(n),
                 static_cast<int>(k), 1.0f, a, static_cast<int>(lda), w, static_cast<int>(ldw), beta, c,
                 static_cast<int>(ldc));

@@ -10,7 +10,7 @@
 // GEMMs are half of the policy step. So on a CPU with AVX-512F these products run in the
 // register-blocked kernel of fast_gemm.cc (selected at run time, one code path per machine;
 // gemm_nt keeps products of fewer than 48 rows on BLAS, see fast_gemm.cc);
-// elsewhere, or with IMAPSIM_FAST_GEMM=blas in the environment, they call cblas_sgemm.
+// elsewhere, or with IMAPSIM_FAST_KERNELS=portable (avx512_switch.h), they call cblas_sgemm.
 //
 // Exactness: each output is the product's sum over k in ascending order in one FMA chain,
 // then added to beta * C (as BLAS's C = alpha A B + beta C with alpha 1). In the kernel the
@@ -26,12 +26,5 @@ void gemm_nt(long m, long n, long k, const float* a, long lda, const float* w, l
 // c[m, n] = a[m, k] b + beta c, with b row-major [k, n] (rows ldb floats apart).
 void gemm_nn(long m, long n, long k, const float* a, long lda, const float* b, long ldb, float beta, float* c,
              long ldc);
-
-// Whether this CPU runs the AVX-512 kernel, and which path the calls above take (process-wide;
-// for the policy benchmark's before/after and the tests, which compare both paths). Setting it
-// to true on a CPU without AVX-512F has no effect.
-bool avx512_gemm_supported();
-void set_avx512_gemm_enabled(bool enabled);
-bool avx512_gemm_enabled();
 
 }  // namespace imapsim::imap::fast

@@ -11,6 +11,7 @@
 
 #include <ATen/Parallel.h>
 
+#include "agents/imap/fast_math.h"
 #include "agents/imap/fast_step_internal.h"
 #include "learning/torch_unicycle.h"
 #include "env/core/error.h"
@@ -113,7 +114,7 @@ void FastImapStep::Weights::run_chunk(const Io& io, long s0, long s1, long a) co
     const long edges = rows * a;
     thread_local std::vector<float> scratch;
     const std::size_t need = static_cast<std::size_t>(
-        rows * (kAgentFeatureDim + 8 * g + 8 * e + 6 * hd + 2 * kHeadWidth + c.intent_heads * a +
+        rows * (kAgentFeatureDim + 8 * g + 8 * e + 9 * hd + 2 * kHeadWidth + c.intent_heads * a +
                 std::max(io.polylines, 1L)) +
         2 * edges * g);
     if (scratch.size() < need) scratch.resize(need);
@@ -178,31 +179,40 @@ void FastImapStep::Weights::run_chunk(const Io& io, long s0, long s1, long a) co
       }
     }
     // GRU cell in ATen's gru_cell order: r = s(gh_r + gi_r), z = s(gh_z + gi_z),
-    // n = tanh(gi_n + gh_n r), h' = (h - n) z + n; masked agents keep h. Transcendentals run in
-    // ATen's vectorised kernels on views of the block's buffers (scalar std::exp / std::tanh
-    // were slower than the whole step).
+    // n = tanh(gi_n + gh_n r), h' = (h - n) z + n; masked agents keep h. The transcendentals
+    // run once over the block (fast_math.h: vectorised; scalar std::exp / std::tanh were slower
+    // than the whole step).
     const float* h = io.hidden + r0 * hd;
     float* h_out = io.hidden_out + r0 * hd;
     StageTimer t(6);
     linear(rows, h, hd, hh, gh, 3 * hd);
     {
-      auto gi_t = torch::from_blob(gi, {rows, 3 * hd});
-      auto gh_t = torch::from_blob(gh, {rows, 3 * hd});
-      auto h_t = torch::from_blob(const_cast<float*>(h), {rows, hd});
-      auto rz = gh_t.narrow(1, 0, 2 * hd).add_(gi_t.narrow(1, 0, 2 * hd)).sigmoid_();
-      auto r = rz.narrow(1, 0, hd), z = rz.narrow(1, hd, hd);
-      auto n = gi_t.narrow(1, 2 * hd, hd).add_(gh_t.narrow(1, 2 * hd, hd).mul_(r)).tanh_();
-      auto h_new = (h_t - n).mul_(z).add_(n);
-      auto m = torch::from_blob(const_cast<float*>(io.mask + r0), {rows, 1});
-      torch::from_blob(h_out, {rows, hd}).copy_(torch::where(m > 0.5, h_new, h_t));
+      float* rz = take(rows * 2 * hd);
+      float* n = take(rows * hd);
+      for (long r = 0; r < rows; ++r)
+        for (long k = 0; k < 2 * hd; ++k) rz[r * 2 * hd + k] = gh[r * 3 * hd + k] + gi[r * 3 * hd + k];
+      sigmoid_inplace(rz, rows * 2 * hd);
+      for (long r = 0; r < rows; ++r)
+        for (long k = 0; k < hd; ++k)
+          n[r * hd + k] = gi[r * 3 * hd + 2 * hd + k] + gh[r * 3 * hd + 2 * hd + k] * rz[r * 2 * hd + k];
+      tanh_inplace(n, rows * hd);
+      for (long r = 0; r < rows; ++r) {
+        const bool live = io.mask[r0 + r] > 0.5f;
+        const float* z = rz + r * 2 * hd + hd;
+        for (long k = 0; k < hd; ++k) {
+          const float nk = n[r * hd + k], hk = h[r * hd + k];
+          const float step = (hk - nk) * z[k];
+          h_out[r * hd + k] = live ? step + nk : hk;
+        }
+      }
     }
     t.next(7);
     float* y1 = take(rows * kHeadWidth);
     float* y2 = take(rows * kHeadWidth);
     linear(rows, h_out, hd, head1, y1, kHeadWidth);
-    torch::from_blob(y1, {rows * kHeadWidth}).tanh_();
+    tanh_inplace(y1, rows * kHeadWidth);
     linear(rows, y1, kHeadWidth, head2, y2, kHeadWidth);
-    torch::from_blob(y2, {rows * kHeadWidth}).tanh_();
+    tanh_inplace(y2, rows * kHeadWidth);
     linear(rows, y2, kHeadWidth, head3, io.mu + r0 * kActionDim, kActionDim);
   }
 }

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "agents/imap/fast_math.h"
 #include "agents/imap/fast_step_internal.h"
 #include "learning/torch_unicycle.h"
 
@@ -166,7 +167,7 @@ __attribute__((target_clones("avx512f", "default"))) void FastImapStep::Weights:
   // structure of arrays over the (agent, segment) pairs of the block's scenes, so that the loops
   // below vectorise: squared distances to every point (invalid points infinitely far), the argmin
   // per segment (point 0 when none is valid, as in the torch path), the geometry in the agent's
-  // frame; then the transcendentals in ATen's vectorised kernels, once for the whole block (per
+  // frame; then the transcendentals (fast_math.h), once for the whole block (per
   // scene, the three calls' dispatch cost more than their 512 elements); then per scene the
   // geometry MLP unrolled over its 16 hidden units and the logits; one softmax for the block;
   // then per scene the weighted values.
@@ -237,9 +238,9 @@ __attribute__((target_clones("avx512f", "default"))) void FastImapStep::Weights:
     }
   }
   timer.next(13);
-  torch::from_blob(geo_all[0], {scenes * pairs_m}).tanh_();
-  torch::from_blob(geo_all[1], {scenes * pairs_m}).tanh_();
-  torch::from_blob(geo_all[4], {scenes * pairs_m}).exp_();
+  tanh_inplace(geo_all[0], scenes * pairs_m);
+  tanh_inplace(geo_all[1], scenes * pairs_m);
+  exp_inplace(geo_all[4], scenes * pairs_m);
   // Logits of every (agent, segment) pair of the block, then one softmax over the segments of
   // all the block's rows (ATen's vectorised kernel), then the weighted values per scene.
   for (long sc = 0; sc < scenes; ++sc) {

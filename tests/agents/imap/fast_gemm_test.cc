@@ -3,6 +3,7 @@
 // operands, beta 0 / 1 / other; the AVX-512 path writes nothing outside its output block and
 // gives a row the same bits whatever the batch it is computed in (on the kernel's side of
 // gemm_nt's 48-row threshold).
+#include "agents/imap/avx512_switch.h"
 #include "agents/imap/fast_gemm.h"
 
 #include <gtest/gtest.h>
@@ -28,8 +29,8 @@ std::vector<float> random_vector(std::size_t size, std::mt19937& rng) {
 // Restores the process-wide path on scope exit.
 class GemmPath {
  public:
-  explicit GemmPath(bool avx512) : initial_(avx512_gemm_enabled()) { set_avx512_gemm_enabled(avx512); }
-  ~GemmPath() { set_avx512_gemm_enabled(initial_); }
+  explicit GemmPath(bool avx512) : initial_(avx512_kernels_enabled()) { set_avx512_kernels_enabled(avx512); }
+  ~GemmPath() { set_avx512_kernels_enabled(initial_); }
 
  private:
   bool initial_;
@@ -82,23 +83,23 @@ void check_all(bool avx512) {
 
 TEST(FastGemm, BlasPathMatchesTheReference) {
   check_all(false);
-  EXPECT_FALSE(avx512_gemm_enabled() && !avx512_gemm_supported());
+  EXPECT_FALSE(avx512_kernels_enabled() && !avx512_kernels_supported());
 }
 
 TEST(FastGemm, Avx512PathMatchesTheReferenceWhereTheCpuHasIt) {
-  if (!avx512_gemm_supported()) {
+  if (!avx512_kernels_supported()) {
     GemmPath path(true);
-    EXPECT_FALSE(avx512_gemm_enabled()) << "enabled on a CPU without AVX-512F";
+    EXPECT_FALSE(avx512_kernels_enabled()) << "enabled on a CPU without AVX-512F";
     GTEST_SKIP() << "this CPU has no AVX-512F: the kernel cannot run here (the BLAS path is tested above)";
   }
   GemmPath path(true);
-  ASSERT_TRUE(avx512_gemm_enabled());
+  ASSERT_TRUE(avx512_kernels_enabled());
   check_all(true);
 }
 
 // gemm_nn always runs the kernel; gemm_nt from 48 rows on (fewer stay on BLAS).
 TEST(FastGemm, Avx512RowsDoNotDependOnTheBatch) {
-  if (!avx512_gemm_supported()) GTEST_SKIP() << "this CPU has no AVX-512F";
+  if (!avx512_kernels_supported()) GTEST_SKIP() << "this CPU has no AVX-512F";
   GemmPath path(true);
   std::mt19937 rng(11);
   const long m = 123, n = 70, k = 33, part = 53;

@@ -4,6 +4,7 @@
 // weight changes must reach the fast step.
 #include "agents/imap/fast_step.h"
 
+#include "agents/imap/avx512_switch.h"
 #include "agents/imap/fast_gemm.h"
 
 #include <gtest/gtest.h>
@@ -104,14 +105,14 @@ TEST_P(FastStepVariants, EqualsTheTorchStepWithEitherGemmPath) {
   torch::set_num_threads(1);
   auto net = this->net();
   const auto in = random_inputs(9, 8, 12, 6, 31);
-  const bool initial = fast::avx512_gemm_enabled();
+  const bool initial = fast::avx512_kernels_enabled();
   for (const bool avx512 : {false, true}) {
     SCOPED_TRACE(avx512);
-    fast::set_avx512_gemm_enabled(avx512);
-    EXPECT_EQ(fast::avx512_gemm_enabled(), avx512 && fast::avx512_gemm_supported());
+    fast::set_avx512_kernels_enabled(avx512);
+    EXPECT_EQ(fast::avx512_kernels_enabled(), avx512 && fast::avx512_kernels_supported());
     expect_fast_equals_torch<c10::InferenceMode>(net, in);
   }
-  fast::set_avx512_gemm_enabled(initial);
+  fast::set_avx512_kernels_enabled(initial);
 }
 
 TEST_P(FastStepVariants, EqualsTheTorchStepAtOtherSizesAndOnTwoThreads) {
