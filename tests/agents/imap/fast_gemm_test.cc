@@ -4,6 +4,7 @@
 // gives a row the same bits whatever the batch it is computed in (on the kernel's side of
 // gemm_nt's 48-row threshold).
 #include "agents/imap/avx512_switch.h"
+#include "tests/agents/imap/kernel_path.h"
 #include "agents/imap/fast_gemm.h"
 
 #include <gtest/gtest.h>
@@ -26,15 +27,6 @@ std::vector<float> random_vector(std::size_t size, std::mt19937& rng) {
   return v;
 }
 
-// Restores the process-wide path on scope exit.
-class GemmPath {
- public:
-  explicit GemmPath(bool avx512) : initial_(avx512_kernels_enabled()) { set_avx512_kernels_enabled(avx512); }
-  ~GemmPath() { set_avx512_kernels_enabled(initial_); }
-
- private:
-  bool initial_;
-};
 
 constexpr float kSentinel = 12345.0f;
 
@@ -74,7 +66,7 @@ std::vector<Case> cases() {
 }
 
 void check_all(bool avx512) {
-  GemmPath path(avx512);
+  ScopedKernelPath path(avx512);
   std::mt19937 rng(7);
   for (const auto& c : cases())
     for (bool transposed : {false, true})
@@ -87,20 +79,16 @@ TEST(FastGemm, BlasPathMatchesTheReference) {
 }
 
 TEST(FastGemm, Avx512PathMatchesTheReferenceWhereTheCpuHasIt) {
-  if (!avx512_kernels_supported()) {
-    GemmPath path(true);
-    EXPECT_FALSE(avx512_kernels_enabled()) << "enabled on a CPU without AVX-512F";
-    GTEST_SKIP() << "this CPU has no AVX-512F: the kernel cannot run here (the BLAS path is tested above)";
-  }
-  GemmPath path(true);
+  if (!avx512_path_runs_here()) GTEST_SKIP() << "this CPU has no AVX-512F: the kernel cannot run here (the BLAS path is tested above)";
+  ScopedKernelPath path(true);
   ASSERT_TRUE(avx512_kernels_enabled());
   check_all(true);
 }
 
 // gemm_nn always runs the kernel; gemm_nt from 48 rows on (fewer stay on BLAS).
 TEST(FastGemm, Avx512RowsDoNotDependOnTheBatch) {
-  if (!avx512_kernels_supported()) GTEST_SKIP() << "this CPU has no AVX-512F";
-  GemmPath path(true);
+  if (!avx512_path_runs_here()) GTEST_SKIP() << "this CPU has no AVX-512F";
+  ScopedKernelPath path(true);
   std::mt19937 rng(11);
   const long m = 123, n = 70, k = 33, part = 53;
   const auto a = random_vector(static_cast<std::size_t>(m * k), rng);

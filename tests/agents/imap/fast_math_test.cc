@@ -13,18 +13,11 @@
 #include <vector>
 
 #include "agents/imap/avx512_switch.h"
+#include "tests/agents/imap/kernel_path.h"
 
 namespace imapsim::imap::fast {
 namespace {
 
-class KernelPath {
- public:
-  explicit KernelPath(bool avx512) : initial_(avx512_kernels_enabled()) { set_avx512_kernels_enabled(avx512); }
-  ~KernelPath() { set_avx512_kernels_enabled(initial_); }
-
- private:
-  bool initial_;
-};
 
 std::vector<float> arguments(float lo, float hi) {
   std::vector<float> x;
@@ -58,7 +51,7 @@ double exp_ref(double x) { return std::exp(x); }
 double tanh_ref(double x) { return std::tanh(x); }
 
 void check_accuracy(bool avx512) {
-  KernelPath path(avx512);
+  ScopedKernelPath path(avx512);
   const double e = max_ulps(exp_inplace, exp_ref, arguments(-103.0f, 88.7f));
   const double t = max_ulps(tanh_inplace, tanh_ref, arguments(-12.0f, 12.0f));
   const double s = max_ulps(sigmoid_inplace, sigmoid_ref, arguments(-30.0f, 30.0f));
@@ -72,7 +65,7 @@ void check_accuracy(bool avx512) {
 }
 
 void check_ends_and_tails(bool avx512) {
-  KernelPath path(avx512);
+  ScopedKernelPath path(avx512);
   const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<float> x{nan, 200.0f, -200.0f, inf, -inf};
   auto ex = x, th = x, sg = x;
@@ -94,12 +87,8 @@ TEST(FastMath, AtenPathIsAccurateAndKeepsTheEnds) {
 }
 
 TEST(FastMath, Avx512PathIsAccurateAndKeepsTheEndsWhereTheCpuHasIt) {
-  if (!avx512_kernels_supported()) {
-    KernelPath path(true);
-    EXPECT_FALSE(avx512_kernels_enabled()) << "enabled on a CPU without AVX-512F";
-    GTEST_SKIP() << "this CPU has no AVX-512F: the kernels cannot run here (the ATen path is tested above)";
-  }
-  KernelPath path(true);
+  if (!avx512_path_runs_here()) GTEST_SKIP() << "this CPU has no AVX-512F: the kernels cannot run here (the ATen path is tested above)";
+  ScopedKernelPath path(true);
   ASSERT_TRUE(avx512_kernels_enabled());
   check_accuracy(true);
   check_ends_and_tails(true);

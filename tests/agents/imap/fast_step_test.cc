@@ -5,7 +5,7 @@
 #include "agents/imap/fast_step.h"
 
 #include "agents/imap/avx512_switch.h"
-#include "agents/imap/fast_gemm.h"
+#include "tests/agents/imap/kernel_path.h"
 
 #include <gtest/gtest.h>
 
@@ -100,19 +100,17 @@ TEST_P(FastStepVariants, EqualsTheTorchStepOnPaddedBatchesOf1And5) {
   }
 }
 
-// Both matrix-product paths of fast_gemm.h (the AVX-512 kernel where the CPU has it, and BLAS).
+// With and without the AVX-512 kernels (avx512_switch.h; where the CPU has them).
 TEST_P(FastStepVariants, EqualsTheTorchStepWithEitherGemmPath) {
   torch::set_num_threads(1);
   auto net = this->net();
   const auto in = random_inputs(9, 8, 12, 6, 31);
-  const bool initial = fast::avx512_kernels_enabled();
   for (const bool avx512 : {false, true}) {
     SCOPED_TRACE(avx512);
-    fast::set_avx512_kernels_enabled(avx512);
+    fast::ScopedKernelPath path(avx512);
     EXPECT_EQ(fast::avx512_kernels_enabled(), avx512 && fast::avx512_kernels_supported());
     expect_fast_equals_torch<c10::InferenceMode>(net, in);
   }
-  fast::set_avx512_kernels_enabled(initial);
 }
 
 TEST_P(FastStepVariants, EqualsTheTorchStepAtOtherSizesAndOnTwoThreads) {
