@@ -48,7 +48,7 @@ __attribute__((target_clones("avx512f", "default"))) void FastImapStep::Weights:
   // Every take() below, counted by shape.
   Scratch scratch(storage, static_cast<std::size_t>(rows * (14 * e + 5 * g + 6 + kGeo) +
                                                     pairs * (kEdge + 3 + 2 * g + c.intent_heads) +
-                                                    rows * l * (kGeo + 2) + a * l * 2 + 2 * l * p + 2 * l));
+                                                    rows * l * (kGeo + 2) + a * l * 2 + 2 * l * p + 2 * l + scenes));
 
   StageTimer timer(8);
   // Skip path: No Interact.'s encoder, through the whole GRU input block (with its bias).
@@ -185,7 +185,7 @@ __attribute__((target_clones("avx512f", "default"))) void FastImapStep::Weights:
   float* lg_t = scratch.take(pairs_m);
   float* lg_all = scratch.take(rows * l);
   float* gsum = scratch.take(rows * kGeo);
-  std::vector<char> has_map(static_cast<std::size_t>(scenes));
+  float* has_map = scratch.take(scenes);  // 1 for a scene with a valid segment
   linear(rows, inter, e, map_q, q, e);
   const float sqrt_e = static_cast<float>(std::sqrt(static_cast<double>(e)));
   const float map_prior_m = static_cast<float>(c.map_prior_m);
@@ -288,7 +288,7 @@ __attribute__((target_clones("avx512f", "default"))) void FastImapStep::Weights:
   linear(rows, gsum, kGeo, map_geo_value, mapped, e, /*accumulate=*/true);
   for (long sc = 0; sc < scenes; ++sc) {
     float* out = mapped + sc * a * e;
-    if (!has_map[sc]) {
+    if (has_map[sc] == 0.0f) {
       std::fill(out, out + a * e, 0.0f);
       continue;
     }
