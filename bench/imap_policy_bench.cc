@@ -155,8 +155,10 @@ BENCHMARK(BM_ImapPolicyStepKernels)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
 
-// The machine's GEMM rate on the step's two commonest shapes (a 192-wide layer on a block of
-// 64 scenes x 8 agents; an edge layer, 32 x 32, on its 4096 pairs), per path: args m, n, k, path.
+// The machine's GEMM rate on the step's commonest shapes (a 192-wide layer on a block of 64 scenes
+// x 8 agents; an edge layer, 32 x 32, on its 4096 pairs) and on IBR-MPC's one-scene batches (the
+// GRU's hidden product on 8 agents, which takes the dot-product tiles; a 32-wide layer on 8 and
+// 40 rows, which take the transposed weight), per path: args m, n, k, path.
 void BM_FastGemm(benchmark::State& state) {
   const long m = state.range(0), n = state.range(1), k = state.range(2);
   const bool avx512 = state.range(3) != 0;
@@ -176,7 +178,11 @@ void BM_FastGemm(benchmark::State& state) {
   state.counters["GFLOP/s"] = benchmark::Counter(2.0 * m * n * k * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
   state.SetLabel(avx512 ? "AVX-512 kernel" : "BLAS");
 }
-BENCHMARK(BM_FastGemm)->ArgsProduct({{512}, {192}, {192}, {0, 1}})->ArgsProduct({{4096}, {32}, {32}, {0, 1}});
+BENCHMARK(BM_FastGemm)
+    ->ArgsProduct({{512}, {192}, {192}, {0, 1}})
+    ->ArgsProduct({{4096}, {32}, {32}, {0, 1}})
+    ->ArgsProduct({{8}, {576}, {192}, {0, 1}})
+    ->ArgsProduct({{8, 40}, {32}, {32}, {0, 1}});
 
 void BM_ImapMapEncoding(benchmark::State& state) {
   torch::set_num_threads(1);
@@ -260,16 +266,22 @@ int profile(const std::string& dir) {
       for (int k = 0; k < 20; ++k) run(use_fast);
     }
   }
-  // The fast step's stages, unprofiled, one thread.
-  FastStepProfile stages;
-  set_fast_step_profile(&stages);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < 50; ++k) run(true);
-  const double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 50;
-  set_fast_step_profile(nullptr);
-  std::printf("fast step %smap 128x8, 1 thread: %.3f ms per step\n", local ? "local " : "", total);
-  for (int s = 0; s < FastStepProfile::kStages; ++s)
-    if (stages.ms[s] > 0) std::printf("  %-20s %.3f ms\n", FastStepProfile::kNames[s], stages.ms[s] / 50);
+  // The fast step's stages, unprofiled, one thread: at 128 scenes (ILF-MPC's batches) and at one
+  // (IBR-MPC's).
+  for (const long scenes : {128L, 1L}) {
+    auto& g = fixture(Variant::kMap, scenes, local);
+    const int steps = scenes == 1 ? 2000 : 50;
+    FastStepProfile stages;
+    set_fast_step_profile(&stages);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < steps; ++k) g.net->step(g.states, g.attr, g.mask, g.hidden, g.map);
+    const double total =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / steps;
+    set_fast_step_profile(nullptr);
+    std::printf("fast step %smap %ldx8, 1 thread: %.4f ms per step\n", local ? "local " : "", scenes, total);
+    for (int s = 0; s < FastStepProfile::kStages; ++s)
+      if (stages.ms[s] > 0) std::printf("  %-20s %.4f ms\n", FastStepProfile::kNames[s], stages.ms[s] / steps);
+  }
   }
   return 0;
 }

@@ -9,11 +9,13 @@
 // AVX-512 development VM that is 110 GFLOP/s against about 200 for an AVX-512 kernel, and the
 // GEMMs are half of the policy step. So on a CPU with AVX-512F these products run in the
 // register-blocked kernel of fast_gemm.cc (selected at run time, one code path per machine;
-// gemm_nt keeps products of fewer than 48 rows on BLAS, see fast_gemm.cc);
+// gemm_nt transposes its weight in registers first, except for products of at most 16 rows over
+// an inner size of at least 128, which take dot-product tiles that read the weight as it is);
 // elsewhere, or with IMAPSIM_FAST_KERNELS=portable (avx512_switch.h), they call cblas_sgemm.
 //
 // Exactness: each output is the product's sum over k in ascending order in one FMA chain,
-// then added to beta * C (as BLAS's C = alpha A B + beta C with alpha 1). In the kernel the
+// then added to beta * C (as BLAS's C = alpha A B + beta C with alpha 1); in the dot-product
+// tiles, 16 such chains over k = l mod 16, summed by a fixed tree. In both kernels the
 // result of a row depends only on that row's inputs, not on how many rows the call has; which
 // path a gemm_nt call takes depends on its row count, so a step is deterministic for a given
 // machine, batch and thread count (as it was with BLAS alone).
@@ -23,6 +25,9 @@ namespace imapsim::imap::fast {
 // layer's weight used in place.
 void gemm_nt(long m, long n, long k, const float* a, long lda, const float* w, long ldw, float beta, float* c,
              long ldc);
+// wt (row-major [k, n], dense) = w^T for w row-major [n, k] with rows ldw floats apart: what
+// gemm_nt does to its weight before the kernel, for a caller that keeps the copy (exact moves).
+void transpose(const float* w, long ldw, long n, long k, float* wt);
 // c[m, n] = a[m, k] b + beta c, with b row-major [k, n] (rows ldb floats apart).
 void gemm_nn(long m, long n, long k, const float* a, long lda, const float* b, long ldb, float beta, float* c,
              long ldc);

@@ -1,8 +1,8 @@
 // The policy step's matrix products (agents/imap/fast_gemm.h) on both paths, against a
 // double-precision reference: every remainder of the 6-row and 16-column blocking, strided
 // operands, beta 0 / 1 / other; the AVX-512 path writes nothing outside its output block and
-// gives a row the same bits whatever the batch it is computed in (on the kernel's side of
-// gemm_nt's 48-row threshold).
+// gives a row the same bits whatever the batch it is computed in (on each side of gemm_nt's
+// switch to its dot-product tiles).
 #include "agents/imap/avx512_switch.h"
 #include "tests/agents/imap/kernel_path.h"
 #include "agents/imap/fast_gemm.h"
@@ -59,9 +59,9 @@ void check_case(const Case& c, bool transposed, float beta, std::mt19937& rng) {
 
 std::vector<Case> cases() {
   std::vector<Case> all;
-  for (long m : {1L, 5L, 6L, 7L, 13L, 48L, 53L, 100L})
-    for (long n : {1L, 2L, 15L, 16L, 17L, 64L, 65L, 130L, 192L})
-      for (long k : {1L, 5L, 11L, 64L}) all.push_back({m, n, k});
+  for (long m : {1L, 3L, 5L, 6L, 7L, 13L, 16L, 17L, 48L, 53L, 100L})
+    for (long n : {1L, 2L, 3L, 4L, 5L, 15L, 16L, 17L, 64L, 65L, 130L, 192L})
+      for (long k : {1L, 5L, 11L, 16L, 17L, 33L, 64L, 128L, 143L}) all.push_back({m, n, k});
   return all;
 }
 
@@ -85,7 +85,8 @@ TEST(FastGemm, Avx512PathMatchesTheReferenceWhereTheCpuHasIt) {
   check_all(true);
 }
 
-// gemm_nn always runs the kernel; gemm_nt from 48 rows on (fewer stay on BLAS).
+// gemm_nn always runs the 6 x 64 kernel; so does gemm_nt on its transposed weight, except for
+// products of at most 16 rows over an inner size of at least 128 (the dot-product tiles).
 TEST(FastGemm, Avx512RowsDoNotDependOnTheBatch) {
   if (!avx512_path_runs_here()) GTEST_SKIP() << "this CPU has no AVX-512F";
   ScopedKernelPath path(true);
@@ -101,6 +102,20 @@ TEST(FastGemm, Avx512RowsDoNotDependOnTheBatch) {
       for (long j = 0; j < n; ++j)
         ASSERT_EQ(rows[i * n + j], batch[(first + i) * n + j]) << "gemm_nt row " << first + i << " column " << j;
   }
+  // The dot-product tiles (at most 16 rows, an inner size of at least 128): a row gives the same
+  // bits in a call of 16 rows as in one of 1 to 7, wherever the 4-row tiles fall.
+  const long dot_k = 150;
+  const auto dot_a = random_vector(static_cast<std::size_t>(16 * dot_k), rng);
+  const auto dot_w = random_vector(static_cast<std::size_t>(n * dot_k), rng);
+  std::vector<float> dot_batch(static_cast<std::size_t>(16 * n)), dot_rows(static_cast<std::size_t>(7 * n));
+  gemm_nt(16, n, dot_k, dot_a.data(), dot_k, dot_w.data(), dot_k, 0.0f, dot_batch.data(), n);
+  for (long first : {0L, 1L, 3L, 9L})
+    for (long count : {1L, 2L, 5L, 7L}) {
+      gemm_nt(count, n, dot_k, dot_a.data() + first * dot_k, dot_k, dot_w.data(), dot_k, 0.0f, dot_rows.data(), n);
+      for (long i = 0; i < count; ++i)
+        for (long j = 0; j < n; ++j)
+          ASSERT_EQ(dot_rows[i * n + j], dot_batch[(first + i) * n + j]) << "dot-tile row " << first + i << " column " << j;
+    }
   // b = w^T, row-major [k, n]: the same products through gemm_nn, one row at a time.
   std::vector<float> b(static_cast<std::size_t>(k * n)), nn_batch(static_cast<std::size_t>(m * n)),
       row(static_cast<std::size_t>(n));
