@@ -2,11 +2,59 @@
 
 #include "env/core/error.h"
 
+#include <vector>
+
 namespace imapsim::learning {
+
+namespace {
+
+// Whether a step can run as one plain loop instead of about 25 LibTorch ops: nothing for autograd
+// to record, CPU tensors of one floating type, states and actions with the same leading shape.
+// At inference (the planners' ego rollouts, the policy's rollouts at a few agents) the ops'
+// dispatch and allocations, not the arithmetic, are the step's cost.
+bool runs_as_loop(const torch::Tensor& s, const torch::Tensor& a) {
+  if (torch::GradMode::is_enabled() && (s.requires_grad() || a.requires_grad())) return false;
+  if (!s.device().is_cpu() || !a.device().is_cpu() || s.scalar_type() != a.scalar_type()) return false;
+  if (s.scalar_type() != torch::kFloat32 && s.scalar_type() != torch::kFloat64) return false;
+  if (s.dim() != a.dim()) return false;
+  for (long d = 0; d + 1 < s.dim(); ++d)
+    if (s.size(d) != a.size(d)) return false;
+  return true;
+}
+
+// states0 [N, 5] and actions [N, H, 2], contiguous -> out [N, H, 5].
+template <typename T>
+void roll(const T* s0, const T* a, long n, long h, T* out, const DynamicsConfig& c) {
+  for (long i = 0; i < n; ++i) {
+    const T* s = s0 + i * kStateDim;
+    for (long k = 0; k < h; ++k) {
+      T* next = out + (i * h + k) * kStateDim;
+      unicycle_step_row(s, a + (i * h + k) * kActionDim, next, c);
+      s = next;
+    }
+  }
+}
+
+torch::Tensor loop_rollout(const torch::Tensor& s0, const torch::Tensor& actions, long h, const DynamicsConfig& c) {
+  const auto s = s0.contiguous(), a = actions.contiguous();
+  const long n = s.numel() / kStateDim;
+  std::vector<std::int64_t> shape(s.sizes().begin(), s.sizes().end());
+  if (h > 0) shape.insert(shape.end() - 1, h);
+  auto out = torch::empty(shape, s.options());
+  const long steps = h > 0 ? h : 1;
+  if (s.scalar_type() == torch::kFloat32)
+    roll(s.data_ptr<float>(), a.data_ptr<float>(), n, steps, out.data_ptr<float>(), c);
+  else
+    roll(s.data_ptr<double>(), a.data_ptr<double>(), n, steps, out.data_ptr<double>(), c);
+  return out;
+}
+
+}  // namespace
 
 torch::Tensor unicycle_step(const torch::Tensor& s, const torch::Tensor& a, const DynamicsConfig& c) {
   IMAPSIM_CHECK(s.size(-1) == kStateDim && a.size(-1) == kActionDim, "unicycle_step shapes ",
                 s.sizes(), " and ", a.sizes());
+  if (runs_as_loop(s, a)) return loop_rollout(s, a, 0, c);
   const double dt = c.dt_s;
   const auto x = s.select(-1, kX), y = s.select(-1, kY);
   const auto ch = s.select(-1, kCos), sh = s.select(-1, kSin), v = s.select(-1, kSpeed);
@@ -19,6 +67,24 @@ torch::Tensor unicycle_step(const torch::Tensor& s, const torch::Tensor& a, cons
   const auto ns = sh * cd + ch * sd;
   const auto nv = torch::relu(v + dt * a.select(-1, 0) - c.min_speed_mps) + c.min_speed_mps;
   return torch::stack({nx, ny, nc, ns, nv}, -1);
+}
+
+torch::Tensor unicycle_rollout(const torch::Tensor& s0, const torch::Tensor& actions, const DynamicsConfig& c) {
+  IMAPSIM_CHECK(s0.dim() >= 1 && s0.size(-1) == kStateDim && actions.dim() == s0.dim() + 1 &&
+                    actions.size(-1) == kActionDim,
+                "unicycle_rollout: states [..., 5] and actions [..., H, 2], got ", s0.sizes(), " and ",
+                actions.sizes());
+  for (long d = 0; d + 1 < s0.dim(); ++d)
+    IMAPSIM_CHECK(s0.size(d) == actions.size(d), "unicycle_rollout: states ", s0.sizes(), " and actions ",
+                  actions.sizes(), " differ in their leading dimensions");
+  const long h = actions.size(-2);
+  IMAPSIM_CHECK(h >= 1, "unicycle_rollout: no steps in actions ", actions.sizes());
+  if (runs_as_loop(s0, actions.select(-2, 0))) return loop_rollout(s0, actions, h, c);
+  std::vector<torch::Tensor> out;
+  out.reserve(static_cast<std::size_t>(h));
+  auto s = s0;
+  for (long k = 0; k < h; ++k) out.push_back(s = unicycle_step(s, actions.select(-2, k), c));
+  return torch::stack(out, -2);
 }
 
 torch::Tensor to_tensor(const std::vector<AgentState>& states, torch::Dtype dtype) {

@@ -8,15 +8,8 @@ namespace imapsim::planners {
 torch::Tensor rollout_ego(const torch::Tensor& state0, const torch::Tensor& actions, const DynamicsConfig& dynamics) {
   IMAPSIM_CHECK(state0.numel() == 5, "ego state0 must hold 5 values, got ", state0.sizes());
   IMAPSIM_CHECK(actions.dim() == 3 && actions.size(2) == 2, "ego actions must be [M, H, 2], got ", actions.sizes());
-  const long m = actions.size(0), h = actions.size(1);
-  auto s = state0.reshape({1, 5}).to(actions.options()).expand({m, 5});
-  std::vector<torch::Tensor> out;
-  out.reserve(static_cast<std::size_t>(h));
-  for (long k = 0; k < h; ++k) {
-    s = learning::unicycle_step(s, actions.select(1, k), dynamics);
-    out.push_back(s);
-  }
-  return torch::stack(out, 1);
+  const long m = actions.size(0);
+  return learning::unicycle_rollout(state0.reshape({1, 5}).to(actions.options()).expand({m, 5}), actions, dynamics);
 }
 
 }  // namespace imapsim::planners

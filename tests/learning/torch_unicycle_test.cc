@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "env/core/error.h"
 
@@ -59,6 +60,51 @@ TEST(TorchUnicycle, BatchedOverLeadingDimensions) {
   ASSERT_EQ(n.sizes(), s.sizes());
   auto flat = unicycle_step(s.reshape({12, 5}), a.reshape({12, 2}), cfg);
   EXPECT_TRUE(torch::equal(flat.reshape({4, 3, 5}), n));
+}
+
+// With nothing for autograd to record, the step and the rollout run as loops over the rows. They
+// equal the op path (taken here because an input requires grad) except where ATen's vectorised
+// cos and sin round differently from the C library's, and the rollout is the loop step repeated
+// bit for bit.
+TEST(TorchUnicycle, TheInferenceLoopEqualsTheOpPath) {
+  DynamicsConfig cfg;
+  for (const auto dtype : {torch::kFloat32, torch::kFloat64}) {
+    SCOPED_TRACE(dtype == torch::kFloat32 ? "float32" : "float64");
+    torch::manual_seed(3);
+    const auto opts = torch::TensorOptions().dtype(dtype);
+    auto s = torch::randn({6, 4, 5}, opts) * 20.0;
+    const auto heading = torch::rand({6, 4}, opts) * 6.28;
+    s.select(-1, kCos).copy_(torch::cos(heading)), s.select(-1, kSin).copy_(torch::sin(heading));
+    s.select(-1, kSpeed).abs_();
+    s[0][0][kSpeed] = 0.1;  // brakes into the speed clamp below
+    auto a = torch::rand({6, 4, 12, 2}, opts) - 0.5;
+    a.select(-1, 0).mul_(10.0), a.select(-1, 1).mul_(2.0);
+    a[0][0].select(-1, 0).fill_(-5.0);
+
+    const auto s_grad = s.clone().requires_grad_(true);
+    std::vector<torch::Tensor> op;
+    auto cur = s_grad;
+    for (long k = 0; k < a.size(2); ++k) op.push_back((cur = unicycle_step(cur, a.select(2, k), cfg)).detach());
+    const auto op_states = torch::stack(op, 2);
+    ASSERT_TRUE(cur.requires_grad());  // the op path ran
+
+    torch::NoGradGuard no_grad;
+    const auto loop_states = unicycle_rollout(s, a, cfg);
+    ASSERT_EQ(loop_states.sizes(), op_states.sizes());
+    EXPECT_EQ(loop_states[0][0][11][kSpeed].item<double>(), 0.0);
+    auto step = s;
+    for (long k = 0; k < a.size(2); ++k) {
+      step = unicycle_step(step, a.select(2, k), cfg);
+      ASSERT_TRUE(torch::equal(loop_states.select(2, k), step)) << "step " << k;
+    }
+    const double tol = dtype == torch::kFloat32 ? 1e-5 : 1e-12;
+    EXPECT_TRUE(torch::allclose(loop_states, op_states, tol, tol))
+        << (loop_states - op_states).abs().max().item<double>();
+  }
+  torch::NoGradGuard no_grad;
+  // actions must be [..., H, 2] with the states' leading dimensions
+  EXPECT_THROW(unicycle_rollout(torch::zeros({3, 5}), torch::zeros({3, 2}), cfg), ContractError);
+  EXPECT_THROW(unicycle_rollout(torch::zeros({3, 5}), torch::zeros({2, 4, 2}), cfg), ContractError);
 }
 
 // The one constant-velocity prediction: the zero-action unicycle stepped H times, in closed
