@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "env/core/error.h"
 
@@ -46,6 +47,28 @@ TEST(TensorGeometry, CoverOverlap) {
   EXPECT_NEAR(cover_overlap(ego, rr, other(3.0, 0.0, M_PI / 2), rr).item<double>(), 2 * r - (3.0 - 4.0 / 3.0),
               1e-12);
   EXPECT_EQ(cover_overlap(ego, rr, other(0.0, 10.0, 0.0), rr).item<double>(), 0.0);
+}
+
+// The reward's shapes (candidates x agents x steps x circles): with nothing for autograd to
+// record the overlap is one loop, bit for bit the op path's (taken here because an input
+// requires grad); a NaN centre stays NaN.
+TEST(TensorGeometry, CoverOverlapLoopEqualsTheOpPathBitForBit) {
+  torch::manual_seed(5);
+  for (const auto dtype : {torch::kFloat32, torch::kFloat64}) {
+    const auto opts = torch::TensorOptions().dtype(dtype);
+    auto ego = torch::randn({7, 1, 9, kCoverCircles, 2}, opts) * 4.0;
+    const auto others = torch::randn({1, 5, 9, kCoverCircles, 2}, opts) * 4.0;
+    const auto ego_r = torch::tensor(1.3, opts), other_r = torch::rand({5, 1}, opts) + 0.5;
+    ego[3][0][2][1][0] = std::numeric_limits<double>::quiet_NaN();
+    const auto op = cover_overlap(ego.clone().requires_grad_(true), ego_r, others, other_r).detach();
+    torch::NoGradGuard no_grad;
+    const auto loop = cover_overlap(ego, ego_r, others, other_r);
+    ASSERT_EQ(loop.sizes(), (torch::IntArrayRef{7, 5, 9}));
+    EXPECT_TRUE(torch::isnan(loop[3][2][2]).all().item<bool>());
+    EXPECT_TRUE(torch::equal(torch::nan_to_num(loop, -1.0), torch::nan_to_num(op, -1.0)));
+    EXPECT_GT((loop > 0).sum().item<long>(), 0);  // some pairs touch, some do not
+    EXPECT_GT((loop == 0).sum().item<long>(), 0);
+  }
 }
 
 TEST(TensorGeometry, Angles) {
