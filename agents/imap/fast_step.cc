@@ -412,12 +412,54 @@ bool FastImapStep::supports(const ImapNetImpl& net, const torch::Tensor& states,
   return weights_supported(net);
 }
 
+struct FastImapStep::TransposedWeights::State {
+  const ImapNetImpl* net = nullptr;
+  Weights weights;
+  std::vector<float> storage;  // every layer's W^T, one after the other
+  State* enclosing = nullptr;  // the scope open when this one opened
+};
+
+namespace {
+// The calling thread's innermost open scope, or null.
+FastImapStep::TransposedWeights::State*& open_scope() {
+  thread_local FastImapStep::TransposedWeights::State* scope = nullptr;
+  return scope;
+}
+}  // namespace
+
+FastImapStep::TransposedWeights::TransposedWeights(const ImapNetImpl& net) {
+  if (!fast::avx512_kernels_enabled() || !weights_supported(net)) return;
+  state_ = std::make_unique<State>();
+  state_->net = &net;
+  state_->weights = weights_of(net);
+  std::size_t total = 0;
+  state_->weights.for_each_linear([&](Linear& l) { total += static_cast<std::size_t>(l.n * l.k); });
+  state_->storage.resize(total);
+  float* next = state_->storage.data();
+  state_->weights.for_each_linear([&](Linear& l) {
+    fast::transpose(l.w, l.ld, l.n, l.k, next);
+    l.wt = next;
+    next += l.n * l.k;
+  });
+  state_->enclosing = open_scope();
+  open_scope() = state_.get();
+}
+
+FastImapStep::TransposedWeights::~TransposedWeights() {
+  if (state_) open_scope() = state_->enclosing;
+}
+
 std::optional<PolicyStep> FastImapStep::try_step(const ImapNetImpl& net, const torch::Tensor& states_in,
                                                  const torch::Tensor& attr_in, const torch::Tensor& mask_in,
                                                  const torch::Tensor& hidden_in, const MapEncoding& map) {
   if (!supports(net, states_in, attr_in, mask_in, hidden_in, map)) return std::nullopt;
   torch::NoGradGuard no_grad;
-  const Weights w = weights_of(net);
+  // The innermost open scope for this network, else the weights read in place.
+  const TransposedWeights::State* scope = open_scope();
+  while (scope && scope->net != &net) scope = scope->enclosing;
+  Weights in_place;
+  if (!scope) in_place = weights_of(net);
+  const Weights& w = scope ? scope->weights : in_place;
   const long b = states_in.size(0), a = states_in.size(1), hd = w.c.hidden;
   const auto states = states_in.contiguous(), attr = attr_in.contiguous(), mask = mask_in.contiguous();
   const auto hidden = hidden_in.contiguous();

@@ -28,10 +28,12 @@
 // every call (column blocks of a weight are addressed with BLAS leading dimensions, the feature
 // scales are applied to the inputs as agent_features does), so it keeps no copies that an
 // optimizer step, load or copy_ could leave stale (LibTorch's C++ optimizers write through
-// Tensor::data(), which does not even bump the parameter's version counter).
+// Tensor::data(), which does not even bump the parameter's version counter). The one exception
+// is FastImapStep::TransposedWeights below: a copy that lives for one inference rollout only.
 //
 // Results depend on the batch split between threads only through BLAS's summation order; for a
 // given batch and torch thread count they are deterministic.
+#include <memory>
 #include <optional>
 
 #include <torch/torch.h>
@@ -53,6 +55,27 @@ class FastImapStep {
   static std::optional<PolicyStep> try_step(const ImapNetImpl& net, const torch::Tensor& states,
                                             const torch::Tensor& attr, const torch::Tensor& mask,
                                             const torch::Tensor& hidden, const MapEncoding& map);
+
+  // While one lives, fast steps of `net` on the calling thread read every linear layer's weight
+  // from one transposed copy made when it opened, instead of transposing the weight inside each
+  // product (fast_gemm.h): at one or two scenes per step (IBR-MPC's rollouts) those
+  // transpositions cost about as much as the products. Only for a run of steps in which nothing
+  // writes the parameters: rollout() and encode_history() open one per call with autograd off, so
+  // no copy outlives the call that made it. A no-op without the AVX-512 kernels or for a network
+  // the fast step does not handle; scopes nest, the innermost for a network wins.
+  class TransposedWeights {
+   public:
+    explicit TransposedWeights(const ImapNetImpl& net);
+    ~TransposedWeights();
+    TransposedWeights(const TransposedWeights&) = delete;
+    TransposedWeights& operator=(const TransposedWeights&) = delete;
+    bool active() const { return state_ != nullptr; }
+
+    struct State;
+
+   private:
+    std::unique_ptr<State> state_;
+  };
 
  private:
   struct Weights;

@@ -8,6 +8,7 @@
 
 #include <torch/torch.h>
 
+#include "agents/imap/avx512_switch.h"
 #include "agents/imap/fast_gemm.h"
 #include "agents/imap/fast_step.h"
 
@@ -49,11 +50,13 @@ inline constexpr long kHeadWidth = 64;
 inline constexpr long kMaxEmbed = 256;
 
 // A linear layer read in place: out = in W^T + bias with W the [n, k] block of a row-major
-// weight whose rows are `ld` floats apart (a column block of a wider weight).
+// weight whose rows are `ld` floats apart (a column block of a wider weight). Inside a
+// FastImapStep::TransposedWeights scope, wt is W^T made at the scope's start ([k, n], dense).
 struct Linear {
   const float* w = nullptr;
   long n = 0, k = 0, ld = 0;
   const float* bias = nullptr;  // [n] or null
+  const float* wt = nullptr;
 };
 
 inline bool usable(const torch::Tensor& t) {
@@ -75,6 +78,9 @@ inline void linear(long rows, const float* in, long ld_in, const Linear& l, floa
     for (long r = 0; r < rows; ++r) std::copy(l.bias, l.bias + l.n, out + r * ld_out);
     beta = 1.0f;
   }
+  // With the transposed copy the product is the kernel gemm_nt runs after its own transposition
+  // (so the same bits wherever gemm_nt would transpose); without the AVX-512 kernels, BLAS on W.
+  if (l.wt && avx512_kernels_enabled()) return gemm_nn(rows, l.n, l.k, in, ld_in, l.wt, l.n, beta, out, ld_out);
   gemm_nt(rows, l.n, l.k, in, ld_in, l.w, l.ld, beta, out, ld_out);
 }
 
@@ -142,6 +148,15 @@ struct FastImapStep::Weights {
   Linear ih_all, edge_enc, map_geo1, map_geo2, map_geo_value;
   const float *edge_score_w = nullptr, *edge_score_b = nullptr;
   std::vector<float> intent_slope;
+
+  // Every Linear member above, for the transposed-weights scope.
+  template <typename F>
+  void for_each_linear(F&& f) {
+    for (Linear* l : {&solo1, &solo2, &node_enc, &edge_i, &edge_j, &edge_e, &node_n, &node_e, &dec, &qkv,
+                      &intent_out, &map_q, &ih_inter, &ih_intent, &ih_map, &hh, &head1, &head2, &head3, &ih_all,
+                      &edge_enc, &map_geo1, &map_geo2, &map_geo_value})
+      if (l->w) f(*l);
+  }
 
   void run_chunk(const Io& io, long s0, long s1, long a) const;
   void damped_edge_update(long scenes, long a, const float* n, float* e, float* ni, float* nj, float* pre) const;

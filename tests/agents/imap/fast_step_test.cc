@@ -246,6 +246,51 @@ TEST(FastStep, NoticesWeightChanges) {
   EXPECT_LE(max_diff(mu3, other->torch_step(in.states, in.attr, in.mask, in.hidden, map).mu), kTol);
 }
 
+// Inside a TransposedWeights scope the steps read the copy made when it opened: the same outputs
+// (to the tolerance; a product of at most 16 rows may sum in another order), a weight written
+// inside the scope is not seen, one written after it closes is; a scope for another network
+// changes nothing; without the AVX-512 kernels the scope is a no-op.
+TEST(FastStep, TransposedWeightsScopeReadsOneCopyOfTheWeights) {
+  if (!fast::avx512_path_runs_here()) GTEST_SKIP() << "this CPU has no AVX-512F: the scope is a no-op here";
+  torch::set_num_threads(1);
+  for (const bool local : {false, true}) {
+    SCOPED_TRACE(local ? "local" : "paper");
+    ImapConfig c;
+    c.local = local;
+    auto net = make_net(Variant::kMap, c);
+    auto other = make_net(Variant::kInteract, c);
+    torch::NoGradGuard g;
+    for (const long b : {1L, 3L}) {
+      const auto in = random_inputs(b, 8, 12, 6, 61 + b);
+      const auto map = net->encode_map(in.points, in.pmask);
+      const auto step = [&] { return net->step(in.states, in.attr, in.mask, in.hidden, map); };
+      const auto outside = step();
+      const auto ref = net->torch_step(in.states, in.attr, in.mask, in.hidden, map);
+      auto head = net->named_parameters()["head3.weight"];
+      const auto saved = head.clone();
+      {
+        const FastImapStep::TransposedWeights mine(*net);
+        ASSERT_TRUE(mine.active());
+        const FastImapStep::TransposedWeights theirs(*other);  // inner, for another network
+        const auto inside = step();
+        EXPECT_LE(max_diff(inside.mu, ref.mu), kTol);
+        EXPECT_LE(max_diff(inside.hidden, ref.hidden), kTol);
+        EXPECT_LE(max_diff(inside.mu, outside.mu), kTol);
+        head.mul_(3.0);  // not seen inside the scope
+        EXPECT_TRUE(torch::equal(step().mu, inside.mu));
+      }
+      EXPECT_GT(max_diff(step().mu, outside.mu), 1e-3);  // seen once it has closed
+      head.copy_(saved);
+      EXPECT_TRUE(torch::equal(step().mu, outside.mu));
+      {
+        fast::ScopedKernelPath portable(false);
+        const FastImapStep::TransposedWeights none(*net);
+        EXPECT_FALSE(none.active());
+      }
+    }
+  }
+}
+
 TEST(FastStep, UnsupportedInputsFallBackToTheTorchPath) {
   torch::set_num_threads(1);
   auto net = make_net(Variant::kInteract);

@@ -87,6 +87,36 @@ TEST(Rollout, ForcedAgentFollowsGivenStatesAndOthersReact) {
   EXPECT_FALSE(torch::allclose(r1.states[0][1], r2.states[0][1], 1e-6, 1e-6));
 }
 
+// Without autograd the rollout writes its states and actions in place (and the policy steps on
+// the fast path); with it, it runs the ops. Both give the same rollout, forced agent included.
+TEST(Rollout, InPlaceInferenceRolloutEqualsTheOpPath) {
+  for (const Variant v : {Variant::kNoInteract, Variant::kMap}) {
+    auto net = net_of(v);
+    auto scene = random_scene(2, 3, 11, 6);
+    RolloutOptions o;
+    o.horizon = 9;
+    o.forced_mask = torch::tensor({{0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 0.0f}});
+    o.forced_states = torch::randn({2, 3, 9, 5});
+    RolloutResult ops, in_place;
+    {
+      const auto enc = encode_history(net, scene, 10, 10);
+      ops = rollout(net, enc, o);
+      ASSERT_TRUE(ops.states.requires_grad());
+    }
+    {
+      torch::NoGradGuard g;
+      const auto enc = encode_history(net, scene, 10, 10);
+      in_place = rollout(net, enc, o);
+    }
+    ASSERT_EQ(in_place.states.sizes(), ops.states.sizes());
+    ASSERT_EQ(in_place.actions.sizes(), ops.actions.sizes());
+    EXPECT_TRUE(torch::allclose(in_place.states, ops.states.detach(), 1e-4, 1e-4))
+        << (in_place.states - ops.states.detach()).abs().max().item<double>();
+    EXPECT_TRUE(torch::allclose(in_place.actions, ops.actions.detach(), 1e-4, 1e-4));
+    EXPECT_TRUE(torch::equal(in_place.states[0][1], o.forced_states[0][1]));
+  }
+}
+
 TEST(Rollout, RepeatedEncodingGivesTheSameRolloutPerCandidate) {
   torch::NoGradGuard g;
   auto net = net_of(Variant::kMap);
