@@ -22,13 +22,14 @@ PlanResult IbrMpc::plan(const PlanningProblem& problem, const torch::Tensor& war
   const auto& mpc = config_.mpc;
   predictor_->reset_counters();
   predictor_->prepare(problem.scene, mpc.horizon);
-  detail::start_search(cem_, mpc, problem, warm_start, *predictor_);
+  // The first best response is to the prediction for the search's start, which start_search
+  // has already computed when it chose between the warm start and the reference guess.
+  learning::Prediction fixed = detail::start_search(cem_, mpc, problem, warm_start, *predictor_);
   const auto s0 = problem.scene.ego_state0();
 
-  learning::Prediction fixed;
   for (int outer = 0; outer < config_.outer_iterations; ++outer) {
     // A non-reactive prediction does not change with the plan: computed once.
-    if (predictor_->reactive() || !fixed.states.defined()) {
+    if ((predictor_->reactive() && outer > 0) || !fixed.states.defined()) {
       const auto plan_states = rollout_ego(s0, cem_.mean().unsqueeze(0), mpc.cem.dynamics);
       fixed = predictor_->predict(plan_states);  // [1, A, H, 5]: broadcast over the M samples
     }

@@ -38,20 +38,30 @@ torch::Tensor initial_mean(const torch::Tensor& warm, int horizon, const torch::
   return warm.detach().to(options);
 }
 
-void start_search(Cem& cem, const MpcConfig& c, const PlanningProblem& p, const torch::Tensor& warm,
-                  learning::Predictor& predictor) {
+learning::Prediction start_search(Cem& cem, const MpcConfig& c, const PlanningProblem& p, const torch::Tensor& warm,
+                                  learning::Predictor& predictor) {
   const auto opts = p.scene.scene.states.options();
   auto mean = initial_mean(warm, c.horizon, opts);
+  learning::Prediction chosen;
   if (c.reference_guess && p.reward.reference.defined() && p.reward.reference.size(0) >= 2) {
     const std::optional<double> speed =
         c.weights.speed > 0.0 ? std::optional<double>(c.weights.target_speed_mps) : std::nullopt;
     const auto guess = reference_guess(p.scene.ego_state0(), p.reward.reference, c.horizon, speed, c.cem.dynamics);
     const auto both = torch::stack({Cem::clamp_to_bounds(mean, c.cem.dynamics), guess.to(opts)});
     const auto states = rollout_ego(p.scene.ego_state0(), both, c.cem.dynamics);
-    const auto total = score(c, p, states, both, predictor.predict(states)).total;
-    if (total[1].item<double>() > total[0].item<double>()) mean = both[1];  // ties keep the warm start
+    const auto pred = predictor.predict(states);
+    const auto total = score(c, p, states, both, pred).total;
+    const long pick = total[1].item<double>() > total[0].item<double>() ? 1 : 0;  // ties keep the warm start
+    if (pick == 1) mean = both[1];
+    // Cem::reset clamps the mean to the bounds as both[0] already is, so the chosen row is the
+    // search's start exactly (a prediction of one scene broadcasts over the candidates).
+    if (pred.states.defined() && pred.states.size(0) == 2) {
+      chosen.states = pred.states.narrow(0, pick, 1);
+      if (pred.mask.defined()) chosen.mask = pred.mask.size(0) == 2 ? pred.mask.narrow(0, pick, 1) : pred.mask;
+    }
   }
   cem.reset(mean);
+  return chosen;
 }
 
 RewardTerms score(const MpcConfig& c, const PlanningProblem& p, const torch::Tensor& ego_states,

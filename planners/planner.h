@@ -74,9 +74,10 @@ namespace detail {
 torch::Tensor initial_mean(const torch::Tensor& warm_start, int horizon, const torch::TensorOptions& options);
 // Resets `cem` to its start: initial_mean, or with config.reference_guess and a reference in
 // the problem, the reference guess where that scores higher (one predictor call of 2 rows;
-// `predictor` must be prepared).
-void start_search(Cem& cem, const MpcConfig& config, const PlanningProblem& problem, const torch::Tensor& warm_start,
-                  learning::Predictor& predictor);
+// `predictor` must be prepared). Returns the prediction for the start it chose ([1, A, H, 5]
+// states and [1, A, H] mask, the row of that call), or an undefined one when no guess ran.
+learning::Prediction start_search(Cem& cem, const MpcConfig& config, const PlanningProblem& problem,
+                                  const torch::Tensor& warm_start, learning::Predictor& predictor);
 // Scores ego candidates (states, actions) against a prediction.
 RewardTerms score(const MpcConfig& config, const PlanningProblem& problem, const torch::Tensor& ego_states,
                   const torch::Tensor& ego_actions, const learning::Prediction& prediction);

@@ -261,9 +261,10 @@ TEST(IbrMpc, OneSingleRowRolloutPerOuterIteration) {
   c.cem_iterations = 2;
   const auto r = IbrMpc(c, std::make_shared<imap::ImapPredictor>(net)).plan(problem);
   expect_inside_bounds(r.actions, c.mpc.cem.dynamics);
-  // One row per outer iteration, plus the start's and the result's two rows.
-  EXPECT_EQ(r.predictor_calls, 6);
-  EXPECT_EQ(r.predictor_rows, 2 + 4 + 2);
+  // One row per outer iteration after the first, plus the start's and the result's two rows: the
+  // first best response is to the start's row of the start's call.
+  EXPECT_EQ(r.predictor_calls, 5);
+  EXPECT_EQ(r.predictor_rows, 2 + 3 + 2);
   EXPECT_EQ(r.record.iterations.size(), 8u);
 }
 

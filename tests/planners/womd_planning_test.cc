@@ -111,7 +111,7 @@ TEST(WomdPlanning, PlansAreFiniteInsideTheBoundsAndBeatStandingStill) {
     cb.outer_iterations = 3;
     const auto rb = IbrMpc(cb, imap_pred).plan(problem);
     EXPECT_TRUE(torch::isfinite(rb.reward.total).all().item<bool>());
-    EXPECT_EQ(rb.predictor_rows, 2 + 3 + 2);
+    EXPECT_EQ(rb.predictor_rows, 2 + 2 + 2);  // the first outer iteration reuses the start's row
   }
 }
 
