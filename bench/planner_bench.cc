@@ -127,8 +127,7 @@ void BM_IlfPlan(benchmark::State& state) {
 }
 BENCHMARK(BM_IlfPlan)
     ->ArgsProduct({{0}, {1, 2}, {0, 1}})
-    ->Args({1, 1, 0})
-    ->Args({1, 1, 1})
+    ->ArgsProduct({{1}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);
