@@ -47,14 +47,16 @@ learning::Prediction start_search(Cem& cem, const MpcConfig& c, const PlanningPr
     const std::optional<double> speed =
         c.weights.speed > 0.0 ? std::optional<double>(c.weights.target_speed_mps) : std::nullopt;
     const auto guess = reference_guess(p.scene.ego_state0(), p.reward.reference, c.horizon, speed, c.cem.dynamics);
-    const auto both = torch::stack({Cem::clamp_to_bounds(mean, c.cem.dynamics), guess.to(opts)});
+    // Both inside the bounds (the guess already is): Cem::reset clamps its mean, so the row picked
+    // below is exactly the search's start.
+    const auto both = torch::stack({Cem::clamp_to_bounds(mean, c.cem.dynamics),
+                                    Cem::clamp_to_bounds(guess.to(opts), c.cem.dynamics)});
     const auto states = rollout_ego(p.scene.ego_state0(), both, c.cem.dynamics);
     const auto pred = predictor.predict(states);
     const auto total = score(c, p, states, both, pred).total;
     const long pick = total[1].item<double>() > total[0].item<double>() ? 1 : 0;  // ties keep the warm start
     if (pick == 1) mean = both[1];
-    // Cem::reset clamps the mean to the bounds as both[0] already is, so the chosen row is the
-    // search's start exactly (a prediction of one scene broadcasts over the candidates).
+    // (A prediction of one row is the same for both and broadcasts over the candidates.)
     if (pred.states.defined() && pred.states.size(0) == 2) {
       chosen.states = pred.states.narrow(0, pick, 1);
       if (pred.mask.defined()) chosen.mask = pred.mask.size(0) == 2 ? pred.mask.narrow(0, pick, 1) : pred.mask;

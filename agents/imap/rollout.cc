@@ -78,6 +78,8 @@ RolloutResult rollout_in_place(ImapNet& net, const HistoryEncoding& enc, const R
   torch::Tensor fmask, fstates;
   if (forcing) fmask = o.forced_mask.contiguous(), fstates = o.forced_states.contiguous();
   const long forced_steps = forcing ? fstates.size(2) : 0;
+  const float* forced_mask = forcing ? fmask.data_ptr<float>() : nullptr;
+  const float* forced_states = forcing ? fstates.data_ptr<float>() : nullptr;
   float* out_s = states.data_ptr<float>();
   float* out_a = actions.data_ptr<float>();
   float* cur = current.data_ptr<float>();
@@ -91,8 +93,8 @@ RolloutResult rollout_in_place(ImapNet& net, const HistoryEncoding& enc, const R
       a_now[0] = act[2 * r], a_now[1] = act[2 * r + 1];
       learning::unicycle_step_row(cur + r * 5, a_now, s_next, dyn);
       if (forcing) {
-        const float f = fmask.data_ptr<float>()[r];
-        const float* forced = fstates.data_ptr<float>() + (r * forced_steps + k) * 5;
+        const float f = forced_mask[r];
+        const float* forced = forced_states + (r * forced_steps + k) * 5;
         for (int c = 0; c < 5; ++c) s_next[c] = f * forced[c] + (1.0f - f) * s_next[c];
       }
       std::copy(s_next, s_next + 5, cur + r * 5);
