@@ -9,13 +9,15 @@ namespace imapsim::learning {
 namespace {
 
 // Whether a step can run as one plain loop instead of about 25 LibTorch ops: nothing for autograd
-// to record, CPU tensors of one floating type, states and actions with the same leading shape.
-// At inference (the planners' ego rollouts, the policy's rollouts at a few agents) the ops'
-// dispatch and allocations, not the arithmetic, are the step's cost.
+// to record, float32 CPU tensors, states and actions with the same leading shape. At inference
+// (the planners' ego rollouts, the policy's rollouts at a few agents) the ops' dispatch and
+// allocations, not the arithmetic, are the step's cost. float64 keeps the op path: its one
+// inference caller builds training data (the NLLS augmentation, learning/nlls.cc), whose bits
+// the recorded trainings reproduce.
 bool runs_as_loop(const torch::Tensor& s, const torch::Tensor& a) {
   if (torch::GradMode::is_enabled() && (s.requires_grad() || a.requires_grad())) return false;
   if (!s.device().is_cpu() || !a.device().is_cpu() || s.scalar_type() != a.scalar_type()) return false;
-  if (s.scalar_type() != torch::kFloat32 && s.scalar_type() != torch::kFloat64) return false;
+  if (s.scalar_type() != torch::kFloat32) return false;
   if (s.dim() != a.dim()) return false;
   for (long d = 0; d + 1 < s.dim(); ++d)
     if (s.size(d) != a.size(d)) return false;

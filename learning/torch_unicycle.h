@@ -18,10 +18,10 @@ inline constexpr int kActionDim = 2;
 // One step: states [..., 5], actions [..., 2] (already inside the bounds, as the squashed
 // policy guarantees) -> next states [..., 5]. Speed is clamped at config.min_speed_mps with
 // relu, which keeps a gradient wherever the clamp is inactive (as the engine's std::max).
-// With nothing for autograd to record (grad mode off, or no input requiring grad), CPU tensors of
-// one floating type and the same leading shape, it runs as one loop over the rows with the same
-// operations in the same order (equal to the op path except where ATen's vectorised cos and sin
-// round differently, by at most 1 ulp).
+// With nothing for autograd to record (grad mode off, or no input requiring grad), float32 CPU
+// tensors and the same leading shape, it runs as one loop over the rows with the same operations
+// in the same order (equal to the op path except where ATen's vectorised cos and sin round
+// differently, by at most 1 ulp); float64 always runs the ops.
 torch::Tensor unicycle_step(const torch::Tensor& states, const torch::Tensor& actions,
                             const DynamicsConfig& config);
 

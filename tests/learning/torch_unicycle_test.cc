@@ -62,10 +62,10 @@ TEST(TorchUnicycle, BatchedOverLeadingDimensions) {
   EXPECT_TRUE(torch::equal(flat.reshape({4, 3, 5}), n));
 }
 
-// With nothing for autograd to record, the step and the rollout run as loops over the rows. They
-// equal the op path (taken here because an input requires grad) except where ATen's vectorised
-// cos and sin round differently from the C library's, and the rollout is the loop step repeated
-// bit for bit.
+// With nothing for autograd to record, the float32 step and rollout run as loops over the rows.
+// They equal the op path (taken here because an input requires grad) except where ATen's
+// vectorised cos and sin round differently from the C library's, and the rollout is the loop
+// step repeated bit for bit; float64 stays on the ops.
 TEST(TorchUnicycle, TheInferenceLoopEqualsTheOpPath) {
   DynamicsConfig cfg;
   for (const auto dtype : {torch::kFloat32, torch::kFloat64}) {
@@ -97,9 +97,12 @@ TEST(TorchUnicycle, TheInferenceLoopEqualsTheOpPath) {
       step = unicycle_step(step, a.select(2, k), cfg);
       ASSERT_TRUE(torch::equal(loop_states.select(2, k), step)) << "step " << k;
     }
-    const double tol = dtype == torch::kFloat32 ? 1e-5 : 1e-12;
-    EXPECT_TRUE(torch::allclose(loop_states, op_states, tol, tol))
-        << (loop_states - op_states).abs().max().item<double>();
+    if (dtype == torch::kFloat32) {
+      EXPECT_TRUE(torch::allclose(loop_states, op_states, 1e-5, 1e-5))
+          << (loop_states - op_states).abs().max().item<double>();
+    } else {  // float64 runs the ops either way (the NLLS augmentation's bits stay as recorded)
+      EXPECT_TRUE(torch::equal(loop_states, op_states));
+    }
   }
   torch::NoGradGuard no_grad;
   // actions must be [..., H, 2] with the states' leading dimensions
