@@ -24,30 +24,23 @@ bool runs_as_loop(const torch::Tensor& s, const torch::Tensor& a) {
   return true;
 }
 
-// states0 [N, 5] and actions [N, H, 2], contiguous -> out [N, H, 5].
-template <typename T>
-void roll(const T* s0, const T* a, long n, long h, T* out, const DynamicsConfig& c) {
+// s0 [..., 5] and actions [..., H, 2] (float32, the same leading dimensions) -> [..., H, 5].
+torch::Tensor loop_rollout(const torch::Tensor& s0, const torch::Tensor& actions, const DynamicsConfig& c) {
+  const auto s = s0.contiguous(), a = actions.contiguous();
+  const long n = s.numel() / kStateDim, h = a.size(-2);
+  std::vector<std::int64_t> shape(s.sizes().begin(), s.sizes().end());
+  shape.insert(shape.end() - 1, h);
+  auto out = torch::empty(shape, s.options());
+  const float* states0 = s.data_ptr<float>();
+  const float* act = a.data_ptr<float>();
+  float* next = out.data_ptr<float>();
   for (long i = 0; i < n; ++i) {
-    const T* s = s0 + i * kStateDim;
-    for (long k = 0; k < h; ++k) {
-      T* next = out + (i * h + k) * kStateDim;
-      unicycle_step_row(s, a + (i * h + k) * kActionDim, next, c);
-      s = next;
+    const float* prev = states0 + i * kStateDim;
+    for (long k = 0; k < h; ++k, next += kStateDim) {
+      unicycle_step_row(prev, act + (i * h + k) * kActionDim, next, c);
+      prev = next;
     }
   }
-}
-
-torch::Tensor loop_rollout(const torch::Tensor& s0, const torch::Tensor& actions, long h, const DynamicsConfig& c) {
-  const auto s = s0.contiguous(), a = actions.contiguous();
-  const long n = s.numel() / kStateDim;
-  std::vector<std::int64_t> shape(s.sizes().begin(), s.sizes().end());
-  if (h > 0) shape.insert(shape.end() - 1, h);
-  auto out = torch::empty(shape, s.options());
-  const long steps = h > 0 ? h : 1;
-  if (s.scalar_type() == torch::kFloat32)
-    roll(s.data_ptr<float>(), a.data_ptr<float>(), n, steps, out.data_ptr<float>(), c);
-  else
-    roll(s.data_ptr<double>(), a.data_ptr<double>(), n, steps, out.data_ptr<double>(), c);
   return out;
 }
 
@@ -56,7 +49,7 @@ torch::Tensor loop_rollout(const torch::Tensor& s0, const torch::Tensor& actions
 torch::Tensor unicycle_step(const torch::Tensor& s, const torch::Tensor& a, const DynamicsConfig& c) {
   IMAPSIM_CHECK(s.size(-1) == kStateDim && a.size(-1) == kActionDim, "unicycle_step shapes ",
                 s.sizes(), " and ", a.sizes());
-  if (runs_as_loop(s, a)) return loop_rollout(s, a, 0, c);
+  if (runs_as_loop(s, a)) return loop_rollout(s, a.unsqueeze(-2), c).squeeze(-2);
   const double dt = c.dt_s;
   const auto x = s.select(-1, kX), y = s.select(-1, kY);
   const auto ch = s.select(-1, kCos), sh = s.select(-1, kSin), v = s.select(-1, kSpeed);
@@ -81,7 +74,7 @@ torch::Tensor unicycle_rollout(const torch::Tensor& s0, const torch::Tensor& act
                   actions.sizes(), " differ in their leading dimensions");
   const long h = actions.size(-2);
   IMAPSIM_CHECK(h >= 1, "unicycle_rollout: no steps in actions ", actions.sizes());
-  if (runs_as_loop(s0, actions.select(-2, 0))) return loop_rollout(s0, actions, h, c);
+  if (runs_as_loop(s0, actions.select(-2, 0))) return loop_rollout(s0, actions, c);
   std::vector<torch::Tensor> out;
   out.reserve(static_cast<std::size_t>(h));
   auto s = s0;

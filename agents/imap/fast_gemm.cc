@@ -171,35 +171,33 @@ __attribute__((target("avx512f"), always_inline)) inline __m512 reduce_tile(cons
   return _mm512_add_ps(_mm512_shuffle_ps(u[0], u[1], 0x88), _mm512_shuffle_ps(u[0], u[1], 0xDD));
 }
 
+// acc[4 c + r] += a_rows[r][p .. p + 16) * w_rows[c][p .. p + 16), lane by lane; kTail: only the
+// lanes in `tail` are loaded (the rest are zeros).
+template <bool kTail>
+__attribute__((target("avx512f"), always_inline)) inline void dot_chunk(__m512* acc, const float* const* a_rows,
+                                                                        const float* const* w_rows, long p,
+                                                                        __mmask16 tail) {
+  __m512 av[kDotTile], wv[kDotTile];
+#pragma GCC unroll 4
+  for (int r = 0; r < kDotTile; ++r)
+    av[r] = kTail ? _mm512_maskz_loadu_ps(tail, a_rows[r] + p) : _mm512_loadu_ps(a_rows[r] + p);
+#pragma GCC unroll 4
+  for (int j = 0; j < kDotTile; ++j)
+    wv[j] = kTail ? _mm512_maskz_loadu_ps(tail, w_rows[j] + p) : _mm512_loadu_ps(w_rows[j] + p);
+#pragma GCC unroll 4
+  for (int j = 0; j < kDotTile; ++j)
+#pragma GCC unroll 4
+    for (int r = 0; r < kDotTile; ++r) acc[kDotTile * j + r] = _mm512_fmadd_ps(av[r], wv[j], acc[kDotTile * j + r]);
+}
+
 __attribute__((target("avx512f"))) void dot_tile(long k, const float* const* a_rows, const float* const* w_rows,
                                                  long rows, long cols, float beta, float* c, long ldc) {
   __m512 acc[kDotTile * kDotTile];
 #pragma GCC unroll 16
   for (int q = 0; q < kDotTile * kDotTile; ++q) acc[q] = _mm512_setzero_ps();
   long p = 0;
-  for (; p + kLanes <= k; p += kLanes) {
-    __m512 av[kDotTile], wv[kDotTile];
-#pragma GCC unroll 4
-    for (int r = 0; r < kDotTile; ++r) av[r] = _mm512_loadu_ps(a_rows[r] + p);
-#pragma GCC unroll 4
-    for (int j = 0; j < kDotTile; ++j) wv[j] = _mm512_loadu_ps(w_rows[j] + p);
-#pragma GCC unroll 4
-    for (int j = 0; j < kDotTile; ++j)
-#pragma GCC unroll 4
-      for (int r = 0; r < kDotTile; ++r) acc[kDotTile * j + r] = _mm512_fmadd_ps(av[r], wv[j], acc[kDotTile * j + r]);
-  }
-  if (p < k) {
-    const auto m = static_cast<__mmask16>((1u << (k - p)) - 1u);
-    __m512 av[kDotTile], wv[kDotTile];
-#pragma GCC unroll 4
-    for (int r = 0; r < kDotTile; ++r) av[r] = _mm512_maskz_loadu_ps(m, a_rows[r] + p);
-#pragma GCC unroll 4
-    for (int j = 0; j < kDotTile; ++j) wv[j] = _mm512_maskz_loadu_ps(m, w_rows[j] + p);
-#pragma GCC unroll 4
-    for (int j = 0; j < kDotTile; ++j)
-#pragma GCC unroll 4
-      for (int r = 0; r < kDotTile; ++r) acc[kDotTile * j + r] = _mm512_fmadd_ps(av[r], wv[j], acc[kDotTile * j + r]);
-  }
+  for (; p + kLanes <= k; p += kLanes) dot_chunk<false>(acc, a_rows, w_rows, p, 0);
+  if (p < k) dot_chunk<true>(acc, a_rows, w_rows, p, static_cast<__mmask16>((1u << (k - p)) - 1u));
   alignas(64) float out[kDotTile * kDotTile];
   _mm512_store_ps(out, reduce_tile(acc));
   if (cols == kDotTile) {

@@ -120,9 +120,9 @@ RolloutResult rollout(ImapNet& net, const HistoryEncoding& enc, const RolloutOpt
                       o.forced_states.sizes().slice(0, 2) == enc.state0.sizes().slice(0, 2),
                   "forced_mask ", o.forced_mask.sizes(), " and forced_states ", o.forced_states.sizes(),
                   " must match the encoding's [B, A] = ", enc.state0.sizes().slice(0, 2));
-    fmask = o.forced_mask.unsqueeze(-1).to(enc.state0.scalar_type());
   }
   if (rolls_in_place(enc, o)) return rollout_in_place(net, enc, o);
+  if (forcing) fmask = o.forced_mask.unsqueeze(-1).to(enc.state0.scalar_type());
   const auto& dyn = net->config().dynamics;
   auto s = enc.state0;
   auto h = enc.hidden;
